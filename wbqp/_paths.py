@@ -1,0 +1,40 @@
+"""Where robot descriptions are looked up.
+
+Search order: the directories in the ``WBQP_ROBOTS_PATH`` environment variable
+(``os.pathsep``-separated), then the project's ``robots/`` folder (a source
+checkout or an editable install), then the copy installed with the package.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def robots_dirs() -> list[Path]:
+    """Directories searched for ``<name>/robot.yaml``, in priority order."""
+    dirs = [Path(p) for p in os.environ.get("WBQP_ROBOTS_PATH", "").split(os.pathsep) if p]
+    dirs.append(_PACKAGE_DIR.parent / "robots")
+    dirs.append(_PACKAGE_DIR / "_robots")
+    return [d for d in dirs if d.is_dir()]
+
+
+def available_robots() -> list[str]:
+    """Names of the robots that :func:`wbqp.load_robot` finds by name."""
+    names: list[str] = []
+    for d in robots_dirs():
+        for sub in sorted(d.iterdir()):
+            if (sub / "robot.yaml").is_file() and sub.name not in names:
+                names.append(sub.name)
+    return names
+
+
+def find_robot(name: str) -> Path | None:
+    """The ``robot.yaml`` of the robot called ``name``, or None."""
+    for d in robots_dirs():
+        f = d / name / "robot.yaml"
+        if f.is_file():
+            return f
+    return None

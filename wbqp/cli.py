@@ -1,0 +1,66 @@
+"""The ``wbqp`` command line: ``wbqp model NAME|PATH``."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+import numpy as np
+
+from .errors import WbqpError
+
+
+def _model_summary(target: str) -> str:
+    from .robot import load_robot
+
+    robot = load_robot(target)
+    q = robot.home()
+    lines = [
+        f"robot {robot.name}  ({robot.source})",
+        f"nq = {robot.nq}, nv = {robot.nv}"
+        + ("  (free-flyer: nq 7, nv 6; continuous joints: nq 2, nv 1)" if robot.floating else ""),
+        f"total mass = {robot.total_mass:.2f} kg",
+    ]
+    if robot.floating:
+        lines.append(f"home pelvis height = {q[2]:.5f} m  (base origin, world z)")
+    com = robot.com(q)
+    lines.append(f"CoM at home = ({com[0]:.4f}, {com[1]:.4f}, {com[2]:.4f}) m  (world)")
+    lines.append(f"{len(robot.actuated_joint_names)} actuated joints:")
+    names = robot.actuated_joint_names
+    for i in range(0, len(names), 6):
+        lines.append("    " + ", ".join(names[i : i + 6]))
+    if robot.wheels:
+        lines.append(f"wheels: radius {robot.wheel_radius:.3f} m, width {robot.description.wheel_width:.3f} m")
+        for w in robot.wheels:
+            p = robot.contact_point(q, w.wheel)
+            lines.append(
+                f"    leg {w.leg}: {w.wheel:<8} spin {w.spin_joint} (forward sign {w.forward_sign:+d}), "
+                f"steering {w.steering_joint}; contact at home ({p[0]:+.5f}, {p[1]:+.5f}, {p[2]:+.1e}) m"
+            )
+        poly = robot.support_polygon(q)
+        area = 0.5 * abs(np.dot(poly[:, 0], np.roll(poly[:, 1], 1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], 1)))
+        lines.append(f"support polygon at home ({len(poly)} vertices, area {area:.4f} m^2, world x, y in m):")
+        lines.append("    " + "  ".join(f"({x:+.4f}, {y:+.4f})" for x, y in poly))
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="wbqp", description=__doc__)
+    parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_model = sub.add_parser("model", help="print a summary of a robot model")
+    p_model.add_argument("robot", help="robot name (robots/<name>), robot.yaml path or URDF path")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.command == "model":
+            print(_model_summary(args.robot))
+    except WbqpError as exc:
+        print(f"wbqp: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

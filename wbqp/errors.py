@@ -1,0 +1,73 @@
+"""The exception hierarchy of wbqp: every error the library raises derives from :class:`WbqpError`."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class WbqpError(Exception):
+    """Root of every wbqp error."""
+
+
+def _closest_first(name: str, valid: Iterable[str], limit: int = 12) -> list[str]:
+    """Return ``valid`` with the closest matches to ``name`` first, at most ``limit`` names."""
+    valid = list(valid)
+    close = difflib.get_close_matches(name, valid, n=limit, cutoff=0.5)
+    rest = [v for v in valid if v not in close]
+    return (close + rest)[:limit]
+
+
+class _NamedLookupError(WbqpError, KeyError):
+    """An unknown name; the message lists the valid names, closest matches first."""
+
+    kind = "name"
+
+    def __init__(self, name: str, valid: Iterable[str], context: str = ""):
+        self.name = name
+        self.valid = list(valid)
+        shown = _closest_first(str(name), self.valid)
+        more = len(self.valid) - len(shown)
+        where = f" in {context}" if context else ""
+        msg = f"unknown {self.kind} {name!r}{where}; valid {self.kind}s (closest first): {', '.join(shown)}"
+        if more > 0:
+            msg += f" (+{more} more)"
+        super().__init__(msg)
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return self.args[0]
+
+
+class FrameNotFound(_NamedLookupError):
+    """A frame (link, joint frame or wheel) name that the model does not have."""
+
+    kind = "frame"
+
+
+class JointNotFound(_NamedLookupError):
+    """A joint name that the model does not have."""
+
+    kind = "joint"
+
+
+class RobotNotFound(_NamedLookupError):
+    """A robot name that is not among the known robot descriptions."""
+
+    kind = "robot"
+
+
+class DescriptionError(WbqpError):
+    """A robot description (parameter table or URDF) that is missing or invalid.
+
+    The message names the file and, where it applies, the key at fault.
+    """
+
+    def __init__(self, path, message: str, key: str | None = None):
+        self.path = str(path)
+        self.key = key
+        where = f"{self.path}" + (f", key {key!r}" if key else "")
+        super().__init__(f"{where}: {message}")
+
+
+class InvalidInput(WbqpError, ValueError):
+    """An argument with the wrong shape, a non-finite value or an out-of-range value."""
