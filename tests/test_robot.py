@@ -199,3 +199,10 @@ def test_generic_urdf_loads(reference_urdf):
 def test_bad_arguments(robot, call, message):
     with pytest.raises(InvalidInput, match=message):
         call(robot)
+
+
+def test_fixed_base_model_keeps_home_posture():
+    fixed = wbqp.load_robot("centauro", floating=False)
+    assert (fixed.nq, fixed.nv, fixed.floating) == (43, 39, False)
+    q = fixed.home()
+    assert q[fixed.q_index("knee_pitch_1")][0] == pytest.approx(-1.55576)

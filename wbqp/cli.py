@@ -22,8 +22,10 @@ def _model_summary(target: str) -> str:
         + ("  (free-flyer: nq 7, nv 6; continuous joints: nq 2, nv 1)" if robot.floating else ""),
         f"total mass = {robot.total_mass:.2f} kg",
     ]
-    if robot.floating:
-        lines.append(f"home pelvis height = {q[2]:.5f} m  (base origin, world z)")
+    if robot.floating and robot.wheels:
+        lines.append(f"home pelvis height = {q[2]:.5f} m  (base origin, world z; contact points on z = 0)")
+    elif robot.description is None:
+        lines.append("home = neutral configuration (a URDF has no home posture; base at the origin)")
     com = robot.com(q)
     lines.append(f"CoM at home = ({com[0]:.4f}, {com[1]:.4f}, {com[2]:.4f}) m  (world)")
     lines.append(f"{len(robot.actuated_joint_names)} actuated joints:")

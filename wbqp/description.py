@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DescriptionError
+from .errors import DescriptionError, JointNotFound
 
 log = logging.getLogger(__name__)
 
@@ -128,8 +128,6 @@ class RobotDescription:
         for j in self.joints:
             if j.name == name:
                 return j
-        from .errors import JointNotFound
-
         raise JointNotFound(name, [j.name for j in self.joints], context=str(self.path))
 
     def moving_joints(self) -> list[Joint]:
@@ -193,7 +191,7 @@ class RobotDescription:
             raise DescriptionError(self.path, f"pinocchio could not build the model: {exc}") from exc
         # urdfdom only logs some parse errors and drops the element: check nothing was lost.
         expected = sum(link.inertial.mass for link in self.links.values() if link.inertial is not None)
-        total = pin.computeTotalMass(model)
+        total = sum(inertia.mass for inertia in model.inertias)  # [0]: links fixed to the world
         if abs(total - expected) > 1e-9 * max(1.0, expected):
             raise DescriptionError(self.path, f"pinocchio model mass {total} kg differs from the table's {expected} kg")
         return model
@@ -201,9 +199,9 @@ class RobotDescription:
     def home_configuration(self, model) -> np.ndarray:
         """Home configuration in pinocchio order (nq,).
 
-        Joints from the ``home`` table (others at 0, wheels at angle 0), base at
-        identity orientation and at the height that puts the wheels' contact
-        points (wheel centre − r·z_world) on z = 0; without wheels the base is at
+        Joints from the ``home`` table (others at 0, wheels at angle 0). A floating
+        base is at identity orientation and at the height that puts the wheels'
+        contact points (wheel centre − r·z_world) on z = 0; without wheels it is at
         the origin.
         """
         import pinocchio as pin
@@ -216,7 +214,8 @@ class RobotDescription:
                 q[jm.idx_q] = value
             else:  # continuous: (cos, sin)
                 q[jm.idx_q : jm.idx_q + 2] = (math.cos(value), math.sin(value))
-        if self.wheels and self.wheel_radius is not None:
+        floating = model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
+        if floating and self.wheels:
             data = model.createData()
             pin.framesForwardKinematics(model, data, q)
             z = [data.oMf[model.getFrameId(w.wheel)].translation[2] - self.wheel_radius for w in self.wheels]

@@ -348,13 +348,7 @@ def load_robot(name_or_path: str | Path, floating: bool = True) -> RobotModel:
 
 def _from_description(desc: RobotDescription, floating: bool) -> RobotModel:
     model = desc.to_pinocchio(floating)
-    home = desc.home_configuration(model) if floating else None
-    if home is None:
-        home = pin.neutral(model)
-        for n, v in desc.home.items():
-            j = model.joints[model.getJointId(n)]
-            home[j.idx_q : j.idx_q + j.nq] = (np.cos(v), np.sin(v)) if j.nq == 2 else v
-    return RobotModel(model, name=desc.name, description=desc, home=home, source=desc.path)
+    return RobotModel(model, name=desc.name, description=desc, home=desc.home_configuration(model), source=desc.path)
 
 
 def _from_urdf(path: Path, floating: bool) -> RobotModel:
