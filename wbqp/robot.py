@@ -298,23 +298,23 @@ class RobotModel:
 
     # ------------------------------------------------------------------ checks
     def _check_q(self, q) -> np.ndarray:
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self.nq,):
-            raise InvalidInput(f"q has shape {q.shape}, expected ({self.nq},) (pinocchio order)")
-        if not np.all(np.isfinite(q)):
-            raise InvalidInput(f"q has non-finite entries at {np.flatnonzero(~np.isfinite(q)).tolist()}")
-        return q
+        return _finite_vector(q, self.nq, "q", " (pinocchio order)")
 
     def _check_v(self, v) -> np.ndarray:
-        v = np.asarray(v, dtype=float)
-        if v.shape != (self.nv,):
-            raise InvalidInput(f"v has shape {v.shape}, expected ({self.nv},)")
-        if not np.all(np.isfinite(v)):
-            raise InvalidInput(f"v has non-finite entries at {np.flatnonzero(~np.isfinite(v)).tolist()}")
-        return v
+        return _finite_vector(v, self.nv, "v")
 
     def __repr__(self) -> str:
         return f"RobotModel({self.name!r}, nq={self.nq}, nv={self.nv}, actuated={len(self.actuated_joint_names)}, mass={self.total_mass:.3f} kg)"
+
+
+def _finite_vector(x, n: int, name: str, hint: str = "") -> np.ndarray:
+    """``x`` as a float array of shape (n,) with finite entries, or InvalidInput naming it."""
+    x = np.asarray(x, dtype=float)
+    if x.shape != (n,):
+        raise InvalidInput(f"{name} has shape {x.shape}, expected ({n},){hint}")
+    if not np.all(np.isfinite(x)):
+        raise InvalidInput(f"{name} has non-finite entries at {np.flatnonzero(~np.isfinite(x)).tolist()}")
+    return x
 
 
 def _unit_normal(normal) -> np.ndarray:
