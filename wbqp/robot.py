@@ -37,6 +37,11 @@ from .errors import DescriptionError, FrameNotFound, InvalidInput, JointNotFound
 
 log = logging.getLogger(__name__)
 
+_UP = (0.0, 0.0, 1.0)  # the default ground normal (world z)
+_UP_ARRAY = np.array(_UP)
+_UP_SKEW = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # [e_z]x
+_UP_ARRAY.setflags(write=False)
+_UP_SKEW.setflags(write=False)
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -240,7 +245,7 @@ class RobotModel:
         """Wheel centre in the world [m], (3,)."""
         return self.frame_position(self.wheel(wheel).wheel, q)
 
-    def contact_point(self, q: np.ndarray | None, wheel: str | int, normal=(0.0, 0.0, 1.0)) -> np.ndarray:
+    def contact_point(self, q: np.ndarray | None, wheel: str | int, normal=_UP) -> np.ndarray:
         """Contact point of ``wheel`` with a ground of unit normal ``normal`` (world) [m], (3,).
 
         Report eq. 5 with zero camber: p_c = c − r·n.
@@ -248,20 +253,20 @@ class RobotModel:
         n = _unit_normal(normal)
         return self.wheel_centre(q, wheel) - self._radius() * n
 
-    def contact_jacobian(self, q: np.ndarray | None, wheel: str | int, normal=(0.0, 0.0, 1.0)) -> np.ndarray:
+    def contact_jacobian(self, q: np.ndarray | None, wheel: str | int, normal=_UP) -> np.ndarray:
         """Jacobian (3, nv) of the rim's material point at the contact, in world axes.
 
         ``J = J_v,centre + r·[n]×·J_ω,wheel`` (see the module docstring).
         """
-        n = _unit_normal(normal)
+        skew = _UP_SKEW if normal is _UP else pin.skew(_unit_normal(normal))
         J = self.frame_jacobian(self.wheel(wheel).wheel, q, "world")
-        return J[:3] + self._radius() * np.cross(n, J[3:], axis=0)
+        return J[:3] + self._radius() * (skew @ J[3:])
 
-    def contact_points(self, q: np.ndarray | None = None, normal=(0.0, 0.0, 1.0)) -> np.ndarray:
+    def contact_points(self, q: np.ndarray | None = None, normal=_UP) -> np.ndarray:
         """All contact points, legs in order (n_wheels, 3) [m]."""
         return np.array([self.contact_point(q, w.wheel, normal) for w in self.wheels]).reshape(-1, 3)
 
-    def support_polygon(self, q: np.ndarray | None = None, normal=(0.0, 0.0, 1.0)) -> np.ndarray:
+    def support_polygon(self, q: np.ndarray | None = None, normal=_UP) -> np.ndarray:
         """Convex hull of the contact points' (x, y), counter-clockwise (k, 2) [m]."""
         pts = self.contact_points(q, normal)[:, :2]
         if len(pts) < 3:
@@ -318,6 +323,8 @@ def _finite_vector(x, n: int, name: str, hint: str = "") -> np.ndarray:
 
 
 def _unit_normal(normal) -> np.ndarray:
+    if normal is _UP:
+        return _UP_ARRAY
     n = np.asarray(normal, dtype=float).reshape(-1)
     if n.shape != (3,) or not np.all(np.isfinite(n)):
         raise InvalidInput(f"normal must be 3 finite numbers, got {normal!r}")
