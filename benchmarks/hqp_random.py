@@ -1,0 +1,137 @@
+"""hqp backends on random hierarchies of the reference-tick size (a benchmark, not a test).
+
+    python benchmarks/hqp_random.py [--instances 200] [--out benchmarks/results]
+
+n = 45 variables; 4 equality levels of 12, 6, 12 and 39 rows (the sizes of the CENTAURO
+reference tick: contacts, pelvis + CoM, arms, posture); hard bounds on every x.
+Two cases: *loose* (bounds ±10 around targets of order 1: few bounds active) and
+*saturated* (bounds ±0.05: many active). Every backend solves every instance; the
+backends are interleaved instance by instance in one run so that machine drift hits
+them alike. Per backend and case: median and p99 solve time (µs), the worst optimality
+gap against the reference (max over levels of |f_k − f_k*| / max(1, f_k*), reference:
+the independent slack cascade of ``tests/hqp_problems.py``) and the worst hard-row
+violation. The order of the backends is shuffled for every instance. ``bare DAQP`` is one ``daqp.solve`` hierarchical call on data stacked
+beforehand (no equalisation, its own metric): the floor any wrapper is measured against.
+The table is printed and written, dated, to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.hqp_problems import reference  # noqa: E402
+from wbqp import hqp  # noqa: E402
+
+SIZES = (12, 6, 12, 39)
+N = 45
+BACKENDS = ["default", "nullspace", "daqp", "nullspace-proxqp", "cascade-proxqp", "cascade-daqp", "cascade-quadprog", "weighted"]
+
+
+def instance(rng, case: str):
+    levels = [hqp.Level(A=rng.normal(size=(m, N)), b=rng.normal(size=m), name=f"L{k + 1}") for k, m in enumerate(SIZES)]
+    bound = 10.0 if case == "loose" else 0.05
+    hard = hqp.Level(C=np.eye(N), lower=-bound * np.ones(N), upper=bound * np.ones(N), name="bounds")
+    return levels, hard
+
+
+def bare_daqp(levels, hard):
+    """The data of one DAQP hierarchical call, stacked; returns a zero-argument callable."""
+    import daqp
+
+    A = np.vstack([hard.C] + [lvl.A for lvl in levels])
+    bu = np.concatenate([hard.upper] + [lvl.b for lvl in levels])
+    bl = np.concatenate([hard.lower] + [lvl.b for lvl in levels])
+    sense = np.concatenate([np.zeros(N, np.int32)] + [np.full(lvl.m_eq, 5, np.int32) for lvl in levels])
+    bp = np.cumsum([N] + [lvl.m_eq for lvl in levels]).astype(np.int32)
+    return lambda: daqp.solve(None, None, A, bu, bl, sense, break_points=bp)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--instances", type=int, default=200)
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        def tqdm(x, **_):
+            return x
+
+    solvers = {}
+    for name in BACKENDS:
+        if name == "nullspace-proxqp":
+            solvers[name] = hqp.Solver("nullspace", qp="proxqp")
+        else:
+            solvers[name] = hqp.Solver(name)
+    rows = []
+    for case in ("loose", "saturated"):
+        rng = np.random.default_rng(2017 if case == "loose" else 2018)
+        rng_order = np.random.default_rng(0)
+        times = {name: [] for name in [*BACKENDS, "bare DAQP"]}
+        gaps = {name: 0.0 for name in BACKENDS}
+        hard_v = {name: 0.0 for name in BACKENDS}
+        fails = {name: 0 for name in BACKENDS}
+        active = []
+        for _ in tqdm(range(args.instances), desc=f"{case:9s}", unit="inst"):
+            levels, hard = instance(rng, case)
+            x_ref = reference(levels, hard, N)
+            f_ref = np.array([lvl.cost(x_ref) for lvl in levels])
+            active.append(int(np.sum(np.abs(np.abs(x_ref) - hard.upper) < 1e-7)))
+            call = bare_daqp(levels, hard)
+            t0 = time.perf_counter()
+            call()
+            times["bare DAQP"].append(time.perf_counter() - t0)
+            order = list(solvers.items())
+            rng_order.shuffle(order)  # a new order every instance: no backend always runs first
+            for name, solver in order:
+                t0 = time.perf_counter()
+                try:
+                    sol = solver.solve(levels, hard)
+                except hqp.NoSolutionFound:
+                    fails[name] += 1
+                    continue
+                times[name].append(time.perf_counter() - t0)
+                gap = np.max(np.abs(sol.costs - f_ref) / np.maximum(1.0, f_ref))
+                gaps[name] = max(gaps[name], float(gap))
+                hard_v[name] = max(hard_v[name], sol.hard_violation)
+        base = np.median(times["bare DAQP"])
+        for name in [*BACKENDS, "bare DAQP"]:
+            t = np.asarray(times[name]) * 1e6
+            rows.append((case, name, np.median(t), np.percentile(t, 99), np.median(t) / (base * 1e6),
+                         gaps.get(name), hard_v.get(name), fails.get(name, 0), float(np.mean(active))))
+    date = datetime.date.today().isoformat()
+    lines = [
+        f"# hqp_random — {date}",
+        "",
+        f"`python benchmarks/hqp_random.py --instances {args.instances}`; n = {N}, levels {SIZES} (equality), "
+        "hard bounds on x. Times per solve in µs; ratio = median / median of the bare DAQP call in the same run; "
+        "gap = worst max_k |f_k − f_k*| / max(1, f_k*) against the reference; hard = worst hard-row violation.",
+        "",
+        "| case | backend | median µs | p99 µs | × bare DAQP | worst gap | worst hard | failures | mean active bounds |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for case, name, med, p99, ratio, gap, hv, nf, act in rows:
+        g = "—" if gap is None else f"{gap:.1e}"
+        h = "—" if hv is None else f"{hv:.1e}"
+        lines.append(f"| {case} | {name} | {med:.0f} | {p99:.0f} | {ratio:.2f} | {g} | {h} | {nf} | {act:.1f} |")
+    lines.append("")
+    lines.append("The bare DAQP call minimises DAQP's own, row-normalised metric; its gap is not shown.")
+    text = "\n".join(lines)
+    print(text)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / f"hqp_random_{date}.md").write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,291 @@
+"""hqp: every backend against an independent reference on random hierarchy families."""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wbqp import InvalidInput, WbqpError
+from wbqp import hqp
+from wbqp.hqp.backends.daqp_native import equalize_rows, exact_metric
+
+from .hqp_problems import FAMILIES, lexicographic_ok, reference
+
+N_PER_FAMILY = 200
+
+# What each backend claims on the random families (docs/hqp.md): the lexicographic cost
+# tolerance (relative to max(1, f_k*)), the hard-row tolerance, and how many of the 200
+# instances of a family it may refuse with NoSolutionFound (never a wrong answer).
+CLAIMS = {
+    "nullspace": (1e-6, 1e-7, 0),
+    "nullspace-proxqp": (1e-6, 1e-7, 0),
+    "cascade-proxqp": (1e-6, 1e-7, 0),
+    "cascade-quadprog": (1e-6, 1e-7, 0),
+    "cascade-clarabel": (1e-6, 1e-7, 0),
+    "cascade-piqp": (1e-6, 1e-7, 0),
+    "cascade-daqp": (1e-6, 1e-7, 0),
+    "cascade-osqp": (1e-4, 1e-6, 5),  # first order: 1e-8 at best, and it gives up on some
+}
+
+
+def _solver(name):
+    if name == "nullspace-proxqp":
+        return hqp.Solver("nullspace", qp="proxqp")
+    return hqp.Solver(name)
+
+
+def _instances(family, count=N_PER_FAMILY, seed=0):
+    rng = np.random.default_rng(zlib.crc32(family.encode()) + seed)
+    for _ in range(count):
+        yield FAMILIES[family](rng)
+
+
+class _References(dict):
+    """Reference costs per family, computed on first use."""
+
+    def __missing__(self, fam):
+        out = []
+        for levels, hard in _instances(fam):
+            x = reference(levels, hard, levels[0].n)
+            out.append((levels, hard, np.array([lvl.cost(x) for lvl in levels])))
+        self[fam] = out
+        return out
+
+
+@pytest.fixture(scope="module")
+def references():
+    return _References()
+
+
+def _check_family(solver, cases, rtol, hard_tol, max_refusals):
+    bad, refused = [], 0
+    for i, (levels, hard, ref_costs) in enumerate(cases):
+        try:
+            sol = solver.solve(levels, hard)
+        except hqp.NoSolutionFound:
+            refused += 1
+            continue
+        assert np.all(np.isfinite(sol.x))
+        if sol.hard_violation > hard_tol or not lexicographic_ok(sol.costs, ref_costs, rtol):
+            bad.append((i, sol.costs.tolist(), ref_costs.tolist(), sol.hard_violation))
+    assert not bad, f"{len(bad)} of {len(cases)} differ from the reference, first: {bad[0]}"
+    assert refused <= max_refusals, f"{refused} of {len(cases)} refused"
+
+
+@pytest.mark.parametrize("backend", sorted(CLAIMS))
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_backend_matches_reference(backend, family, references):
+    _check_family(_solver(backend), references[family], *CLAIMS[backend])
+
+
+def test_default_is_nullspace_and_exact(references):
+    assert hqp.Solver().backend.name == "nullspace"
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_daqp_native_exact_where_it_claims(family, references):
+    cases = references[family]
+    assert all(exact_metric(levels) for levels, _, _ in cases)  # every family here is in its exact class
+    _check_family(hqp.Solver("daqp"), cases, 1e-6, 1e-7, 0)
+
+
+def test_daqp_native_minimises_its_own_metric_outside_its_class():
+    """Rows of different norms and equal weights: DAQP minimises Σ (v_i/‖c_i‖)², and says so."""
+    C = np.array([[2.0, 0.0], [0.0, 1.0]])
+    lower = np.array([2.0, 1.0])
+    levels = [hqp.Level(A=[[1.0, 1.0]], b=[0.0]), hqp.Level(C=C, lower=lower)]
+    assert not exact_metric(levels)
+    sol = hqp.solve(levels, backend="daqp")
+    # the same hierarchy with weights 1/‖c_i‖ has the documented metric equal to DAQP's
+    scaled = [levels[0], hqp.Level(C=C, lower=lower, weights=1.0 / np.linalg.norm(C, axis=1))]
+    assert exact_metric(scaled)
+    own = hqp.solve(scaled, backend="nullspace")
+    np.testing.assert_allclose(sol.x, own.x, atol=1e-6)
+    exact = hqp.solve(levels, backend="nullspace")
+    assert exact.costs[1] < sol.costs[1] - 1e-3  # in the documented metric, DAQP's answer is worse
+
+
+@pytest.mark.parametrize("family", ["eq_rank_deficient", "empty_nullspace"])
+def test_pinv_equality_only_matches_reference(family, references):
+    _check_family(hqp.Solver("pinv"), references[family], 1e-6, 0.0, 0)
+
+
+def test_pinv_ignores_inequalities_and_clips_bounds():
+    levels = [hqp.Level(A=[[1.0, 0.0]], b=[5.0]), hqp.Level(C=[[0.0, 1.0]], lower=[1.0])]
+    hard = hqp.Level(C=np.eye(2), lower=[-1, -1], upper=[1, 1])
+    sol = hqp.solve(levels, hard, backend="pinv")
+    np.testing.assert_allclose(sol.x, [1.0, 0.0], atol=1e-9)
+    assert sol.info["hard_violation_before_clip"] == pytest.approx(4.0)
+    assert sol.status[1] == "inequalities ignored"
+    assert sol.costs[1] == pytest.approx(0.5)  # the ignored row's violation, reported in the costs
+
+
+def test_weighted_is_the_weighted_optimum_not_strict():
+    A1, b1 = np.array([[1.0, 1.0]]), np.array([1.0])
+    A2, b2 = np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([5.0, 0.0])
+    levels = [hqp.Level(A=A1, b=b1), hqp.Level(A=A2, b=b2)]
+    sol = hqp.solve(levels, backend="weighted", level_weights=[100.0, 1.0])
+    H = 100 * A1.T @ A1 + A2.T @ A2
+    x = np.linalg.solve(H, 100 * A1.T @ b1 + A2.T @ b2)
+    np.testing.assert_allclose(sol.x, x, atol=1e-6)
+    strict = hqp.solve(levels)
+    assert sol.costs[0] > strict.costs[0] + 1e-4  # soft priorities give up level 1
+
+
+def test_persistent_solver_tracks_changing_data():
+    """A Solver reused over a drifting problem (warm starts, kept workspaces) equals fresh solves."""
+    rng = np.random.default_rng(7)
+    levels, hard = FAMILIES["saturated_bounds"](rng)
+    solver = hqp.Solver()
+    for step in range(30):
+        moved = [hqp.Level(A=lvl.A, b=lvl.b + 0.05 * step * rng.normal(size=lvl.m_eq)) for lvl in levels]
+        kept = solver.solve(moved, hard)
+        fresh = hqp.solve(moved, hard)
+        assert lexicographic_ok(kept.costs, fresh.costs, 1e-6)
+
+
+# ---------------------------------------------------------------------- metamorphic
+def _random_hierarchy(seed):
+    rng = np.random.default_rng(seed)
+    fam = sorted(FAMILIES)[seed % len(FAMILIES)]
+    return FAMILIES[fam](rng)
+
+
+def _permuted(lvl, rng):
+    kw = {}
+    w_eq, w_in = lvl.w_eq, lvl.w_in
+    if lvl.A is not None:
+        p = rng.permutation(lvl.m_eq)
+        kw.update(A=lvl.A[p], b=lvl.b[p])
+        w_eq = w_eq[p]
+    if lvl.C is not None:
+        p = rng.permutation(lvl.m_in)
+        kw.update(C=lvl.C[p], lower=lvl.lower[p], upper=lvl.upper[p])
+        w_in = w_in[p]
+    return hqp.Level(weights=np.concatenate([w_eq, w_in]), name=lvl.name, **kw)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_permuting_rows_changes_nothing(seed):
+    levels, hard = _random_hierarchy(seed)
+    rng = np.random.default_rng(seed)
+    a = hqp.solve(levels, hard)
+    b = hqp.solve([_permuted(lvl, rng) for lvl in levels], hard)
+    assert lexicographic_ok(b.costs, a.costs)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_appending_a_level_keeps_higher_costs(seed):
+    levels, hard = _random_hierarchy(seed)
+    rng = np.random.default_rng(seed + 1)
+    n = levels[0].n
+    extra = hqp.Level(A=rng.normal(size=(n, n)), b=rng.normal(size=n) * 10)
+    a = hqp.solve(levels, hard)
+    b = hqp.solve(levels + [extra], hard)
+    assert lexicographic_ok(b.costs[:-1], a.costs)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_duplicating_a_row_changes_nothing_when_its_weight_is_split(seed):
+    """A row duplicated with weights w/√2 each is the same least-squares term."""
+    levels, hard = _random_hierarchy(seed)
+    k = seed % len(levels)
+    lvl = levels[k]
+    if lvl.A is None:
+        return
+    w = lvl.w_eq.copy()
+    A = np.vstack([lvl.A, lvl.A[:1]])
+    b = np.concatenate([lvl.b, lvl.b[:1]])
+    w = np.concatenate([w, w[:1] / np.sqrt(2)])
+    w[0] /= np.sqrt(2)
+    dup = hqp.Level(A=A, b=b, C=lvl.C, lower=lvl.lower, upper=lvl.upper, weights=np.concatenate([w, lvl.w_in]))
+    a = hqp.solve(levels, hard)
+    b_ = hqp.solve(levels[:k] + [dup] + levels[k + 1 :], hard)
+    assert lexicographic_ok(b_.costs, a.costs)
+
+
+# ---------------------------------------------------------------------- helpers and errors
+def test_equalize_rows_is_orthogonal_and_equal():
+    rng = np.random.default_rng(3)
+    for m in range(1, 8):
+        M, c = rng.normal(size=(m, 5)) * rng.uniform(0.1, 10, (m, 1)), rng.normal(size=m)
+        M2, c2 = equalize_rows(M, c)
+        norms = np.linalg.norm(M2, axis=1)
+        np.testing.assert_allclose(norms, norms[0], rtol=1e-10)
+        x = rng.normal(size=5)
+        np.testing.assert_allclose(np.linalg.norm(M2 @ x - c2), np.linalg.norm(M @ x - c), rtol=1e-10)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(A=np.ones((2, 3)), b=np.ones(3)), "A has 2 rows but b has shape"),
+        (dict(A=[[1.0, np.nan]], b=[0.0]), "A has non-finite"),
+        (dict(C=np.eye(2), lower=[1.0, 0.0], upper=[0.0, 1.0]), "lower > upper at rows \\[0\\]"),
+        (dict(C=np.eye(2)), "C needs lower"),
+        (dict(A=np.eye(2), b=np.zeros(2), weights=[1.0]), "weights has shape"),
+        (dict(A=np.eye(2)), "A and b go together"),
+    ],
+)
+def test_bad_level(kwargs, message):
+    with pytest.raises(InvalidInput, match=message):
+        hqp.Level(name="lvl", **kwargs)
+
+
+def test_mismatched_levels_named():
+    with pytest.raises(InvalidInput, match="disagree on the number of variables"):
+        hqp.solve([hqp.Level(A=np.eye(2), b=np.zeros(2), name="a"), hqp.Level(A=np.eye(3), b=np.zeros(3), name="b")])
+
+
+def test_infeasible_hard_constraints():
+    hard = hqp.Level(C=np.array([[1.0], [1.0]]), lower=[1.0, -np.inf], upper=[np.inf, 0.0])
+    for backend in ("default", "daqp"):
+        with pytest.raises(WbqpError):
+            hqp.solve([hqp.Level(A=[[1.0]], b=[0.0])], hard, backend=backend)
+
+
+def test_unknown_backend_lists_valid():
+    with pytest.raises(InvalidInput, match="valid backends: .*cascade-proxqp"):
+        hqp.Solver("cascade-gurobi-fast")
+
+
+def test_partial_on_failure_is_finite(monkeypatch):
+    solver = hqp.Solver("default", on_failure="partial")
+
+    def fail(*a, **k):
+        raise hqp.NoSolutionFound(2, "default", "forced", partial=np.array([1.0, 2.0]))
+
+    monkeypatch.setattr(solver.backend, "solve", fail)
+    sol = solver.solve([hqp.Level(A=np.eye(2), b=np.ones(2)), hqp.Level(A=np.eye(2), b=np.zeros(2))])
+    assert sol.status == ["optimal", "failed"] and np.all(np.isfinite(sol.x))
+    np.testing.assert_allclose(sol.x, [1.0, 2.0])
+    with pytest.raises(hqp.NoSolutionFound, match="level 2"):
+        strict = hqp.Solver("default")
+        monkeypatch.setattr(strict.backend, "solve", fail)
+        strict.solve([hqp.Level(A=np.eye(2), b=np.ones(2)), hqp.Level(A=np.eye(2), b=np.zeros(2))])
+
+
+def test_backends_listed():
+    names = hqp.backends()
+    assert names[0] == "default" and {"daqp", "pinv", "weighted", "cascade-proxqp"} <= set(names)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_duplicating_hard_rows_changes_nothing(seed):
+    """Dependent hard rows (a row twice) are the same constraint set."""
+    levels, hard = _random_hierarchy(seed)
+    if hard is None:
+        return
+    dup = hqp.Level(C=np.vstack([hard.C, hard.C[:3]]), lower=np.concatenate([hard.lower, hard.lower[:3]]),
+                    upper=np.concatenate([hard.upper, hard.upper[:3]]))
+    a = hqp.solve(levels, hard)
+    b = hqp.solve(levels, dup)
+    assert lexicographic_ok(b.costs, a.costs)

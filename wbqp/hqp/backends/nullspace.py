@@ -1,0 +1,250 @@
+"""Cascade in a shrinking nullspace basis (backend ``nullspace``; the core of ``cascade-*`` too).
+
+x = x₀ + Z z with Z an orthonormal basis (n × r). Hard equality rows are eliminated
+first (x₀ their minimum-norm solution, Z their nullspace). Level k then solves, in
+(z, s) with s the slacks of its inequality rows,
+
+    min ½‖W(A(x₀ + Z z) − b)‖² + ½‖W' s‖²
+    s.t. l ≤ C(x₀ + Z z) − s ≤ u,   the inequality set 𝓘 (hard rows, frozen rows),
+
+and freezes its optimum exactly (Kanoun's rule, with elimination as the remedy for
+dependent frozen rows):
+
+* the equality residual W(A x − b) is unique at the optimum, so the optimal set is
+  {Z z : W A Z z = W A Z z*}: x₀ ← x*, Z ← Z·null(W A Z) (one column-pivoted QR,
+  :mod:`wbqp.hqp.linalg`);
+* the violations are unique too: a row violated at the optimum (v > 1e-9·(1 + |c x*|))
+  keeps c x = c x* at every optimum and is eliminated in the same way; the rows the
+  optimum satisfies join 𝓘. The QPs see every row of 𝓘 (hard rows too) widened by
+  δ = band·(1 + |bound|) (band 1e-9), while polishing puts active rows on the exact
+  bound: the solution of each level keeps δ as a margin, so that round-off cannot make
+  𝓘 infeasible for the levels below (at a vertex the free set would otherwise be a
+  point, and a 1e-13 error an empty set).
+
+Frozen rows therefore never pile up as dependent equality constraints, however many
+levels saturate. The QP shrinks level by level (r falls). A final step picks the
+minimum-norm x: min ½‖x₀ + Z z‖² s.t. 𝓘.
+
+Inside a level the QP is written in y = Qᵀz, where the first rank(W A Z) columns of Q
+span row(W A Z): that block of the Hessian is positive-definite, the null block enters
+no cost (only constraints). A QP solver's objective is accurate to ~1e-13, which leaves
+the residual accurate only to ~1e-7 (its square root) — enough for the next level to
+trade it visibly — so every QP solution is polished on its active set
+(:func:`wbqp.hqp.linalg.polish_active_set`): an equality-constrained least-squares
+problem solved by QR, in residual precision.
+
+Fast path (``fast_path=True``): a level without inequality rows is a least-squares
+problem; when its minimum-norm solution satisfies 𝓘 it is optimal, and no QP is
+solved (the loose case).
+
+QP engines (:mod:`wbqp.hqp.engines`): ``qp="daqp"`` (default), ``"proxqp"`` (persistent,
+warm-started proxsuite objects per level), or ``"qpsolvers:<solver>"``.
+
+Cost per level: one QR of the (m × r) projected matrix, plus, when the fast path does
+not apply, one QP with r + m_in variables and |𝓘| + m_in rows and its polishing (two
+QRs of at most that size).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from ...errors import InvalidInput
+from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine
+from ..linalg import RANK_TOL, lstsq_and_null, polish_active_set
+from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
+from .base import Backend
+
+log = logging.getLogger(__name__)
+
+
+class _Ineq:
+    """The inequality set 𝓘: rows C with bounds lo ≤ C x ≤ hi, in full space."""
+
+    def __init__(self, n: int, band: float):
+        self.band = band
+        self.C = np.zeros((0, n))
+        self.lo = np.zeros(0)  # the bounds the QPs see: widened by the band
+        self.hi = np.zeros(0)
+        self.lo0 = np.zeros(0)  # the bounds themselves: where polishing puts active rows
+        self.hi0 = np.zeros(0)
+
+    def add(self, C, lo, hi) -> None:
+        if C.shape[0]:
+            self.C = np.vstack([self.C, C])
+            self.lo0 = np.concatenate([self.lo0, lo])
+            self.hi0 = np.concatenate([self.hi0, hi])
+            self.lo = np.concatenate([self.lo, lo - self.band * (1.0 + np.abs(lo))])
+            self.hi = np.concatenate([self.hi, hi + self.band * (1.0 + np.abs(hi))])
+
+    def holds(self, x: np.ndarray, tol: float = 1e-10) -> bool:
+        if not self.C.shape[0]:
+            return True
+        Cx = self.C @ x
+        slack = tol * (1.0 + np.abs(Cx))
+        return bool(np.all(Cx >= self.lo - slack) and np.all(Cx <= self.hi + slack))
+
+    def reduced(self, x0: np.ndarray, B: np.ndarray, with_targets: bool = False):
+        """Rows and bounds in the coordinates y of x = x₀ + B y.
+
+        Rows that B has made constant (‖c B‖ ≤ 1e-12·‖c‖: their direction is eliminated)
+        are dropped when x₀ satisfies them within 1e-9: kept, round-off would read as
+        0·y ≥ 1e-12, an infeasible row. Rows that x₀ violates are kept, so that
+        infeasibility is still reported.
+        """
+        Cx0 = self.C @ x0
+        CB = self.C @ B
+        lo, hi = self.lo - Cx0, self.hi - Cx0
+        if CB.shape[0] and CB.shape[1]:
+            constant = np.linalg.norm(CB, axis=1) <= 1e-12 * np.linalg.norm(self.C, axis=1)
+        else:
+            constant = np.ones(CB.shape[0], bool)
+        tol = 1e-9 * (1.0 + np.abs(Cx0))
+        keep = ~(constant & (lo <= tol) & (hi >= -tol))
+        if with_targets:
+            return CB[keep], lo[keep], hi[keep], (self.lo0 - Cx0)[keep], (self.hi0 - Cx0)[keep]
+        return CB[keep], lo[keep], hi[keep]
+
+
+def make_engine(qp: str | QPEngine) -> QPEngine:
+    if isinstance(qp, QPEngine):
+        return qp
+    if qp == "daqp":
+        return DaqpEngine()
+    if qp == "proxqp":
+        return ProxqpEngine()
+    if isinstance(qp, str) and qp.startswith("qpsolvers:"):
+        return QpsolversEngine(qp.split(":", 1)[1])
+    raise InvalidInput(f"qp engine must be 'daqp', 'proxqp' or 'qpsolvers:<solver>', not {qp!r}")
+
+
+class NullspaceBackend(Backend):
+    name = "nullspace"
+
+    def __init__(self, qp: str | QPEngine = "daqp", fast_path: bool = True, band: float = 1e-9,
+                 rank_tol: float = RANK_TOL, violated_tol: float = 1e-9):
+        self.engine = make_engine(qp)
+        self.fast_path = fast_path
+        self.band = band
+        self.rank_tol = rank_tol
+        self.violated_tol = violated_tol
+
+    def solve(self, levels: list[Level], hard: Level | None, n: int):
+        x0 = np.zeros(n)
+        Z = np.eye(n)
+        ineq = _Ineq(n, self.band)
+        if hard is not None and hard.A is not None:
+            x0, Z, _ = lstsq_and_null(hard.A, hard.b, self.rank_tol)
+            res = float(np.max(np.abs(hard.A @ x0 - hard.b), initial=0.0))
+            if res > 1e-7 * (1.0 + float(np.max(np.abs(hard.b), initial=0.0))):
+                raise InfeasibleHardConstraints(f"the hard equality rows are inconsistent (least-squares residual {res:.3g})")
+        if hard is not None and hard.C is not None:
+            ineq.add(hard.C, hard.lower, hard.upper)
+        status: list[str] = []
+        qp_count = 0
+        for k, lvl in enumerate(levels, start=1):
+            r = Z.shape[1]
+            keep_in = lvl.w_in > 0
+            m = int(keep_in.sum())
+            M = c = None
+            if lvl.A is not None and r:
+                keep = lvl.w_eq > 0
+                M = (lvl.w_eq[keep][:, None] * lvl.A[keep]) @ Z
+                c = lvl.w_eq[keep] * (lvl.b[keep] - lvl.A[keep] @ x0)
+            if M is None and m == 0:
+                status.append("optimal")  # nothing this level can still change
+                continue
+            Q, k_rank = np.eye(r), 0
+            if M is not None:
+                z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
+                if m == 0 and self.fast_path and ineq.holds(x0 + Z @ z):
+                    x0, Z = x0 + Z @ z, Z @ N
+                    status.append("optimal")
+                    continue
+            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq)
+            qp_count += 1
+            if y is None:
+                self._raise_failure(k, ineq, x0, Z)
+            ZQ = Z @ Q
+            x0 = x0 + ZQ @ y[:r]
+            frozen = [] if M is None else [M @ Q]  # in y coordinates
+            if m:
+                C, lo, hi = lvl.C[keep_in], lvl.lower[keep_in], lvl.upper[keep_in]
+                Cx = C @ x0
+                tol = self.violated_tol * (1.0 + np.abs(Cx))
+                violated = (Cx < lo - tol) | (Cx > hi + tol)
+                frozen.append(C[violated] @ ZQ)
+                ineq.add(C[~violated], lo[~violated], hi[~violated])
+            F = np.vstack(frozen) if frozen else np.zeros((0, r))
+            if F.shape[0] == (0 if M is None else M.shape[0]) and M is not None:
+                Z = ZQ[:, k_rank:]  # only the equality rows: the QR above already holds null(M)
+            elif F.shape[0]:
+                _, N, _ = lstsq_and_null(F, None, self.rank_tol)
+                Z = ZQ @ N
+            status.append("optimal")
+        x, final_qp = self._minimum_norm(x0, Z, ineq)
+        info = {"qp_count": qp_count + final_qp, "nullspace_dim": Z.shape[1], "minimum_norm": x is not None}
+        if x is None:  # x0 is optimal for every level; only the regularisation is missing
+            log.warning("%s: the minimum-norm step failed; returning the last level's solution", self.name)
+            x = x0
+        return x, status, info
+
+    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq):
+        """Solve level k's QP in (y, s) with z = Q y, then polish it; y (and s) or None."""
+        r = Z.shape[1]
+        C = lvl.C[keep_in] if lvl.C is not None else np.zeros((0, x0.size))
+        m = C.shape[0]
+        ZQ = Z @ Q
+        H = np.zeros((r + m, r + m))
+        g = np.zeros(r + m)
+        me = 0 if M is None else M.shape[0]
+        K = np.zeros((me + m, r + m))  # the level's residual is ‖K y − d‖
+        d = np.zeros(me + m)
+        if M is not None:
+            MQ = M @ Q[:, :k_rank]
+            H[:k_rank, :k_rank] = MQ.T @ MQ
+            g[:k_rank] = -MQ.T @ c
+            K[:me, :k_rank], d[:me] = MQ, c
+        if m:
+            w = lvl.w_in[keep_in]
+            H[r + np.arange(m), r + np.arange(m)] = w**2
+            K[me + np.arange(m), r + np.arange(m)] = w
+        Gi, loi, hii, tlo, thi = ineq.reduced(x0, ZQ, with_targets=True)
+        G = np.vstack([np.hstack([Gi, np.zeros((Gi.shape[0], m))]), np.hstack([C @ ZQ, -np.eye(m)])])
+        if m:
+            lo_m, hi_m = lvl.lower[keep_in] - C @ x0, lvl.upper[keep_in] - C @ x0
+        else:
+            lo_m = hi_m = np.zeros(0)
+        lo, hi = np.concatenate([loi, lo_m]), np.concatenate([hii, hi_m])
+        targets = (np.concatenate([tlo, lo_m]), np.concatenate([thi, hi_m]))
+        out = self.engine.solve(k, H, g, G, lo, hi, singular=k_rank < r)
+        if out is None:
+            return None
+        y, active = out
+        return polish_active_set(K, d, G, lo, hi, y, self.rank_tol, active, targets)
+
+    def _minimum_norm(self, x0, Z, ineq):
+        """min ½‖x₀ + Z z‖² s.t. 𝓘: closed form when it satisfies 𝓘, else a QP; None if that fails."""
+        r = Z.shape[1]
+        if r == 0:
+            return x0, 0
+        x = x0 - Z @ (Z.T @ x0)
+        if ineq.holds(x):
+            return x, 0
+        G, lo, hi, tlo, thi = ineq.reduced(x0, Z, with_targets=True)
+        out = self.engine.solve(0, np.eye(r), Z.T @ x0, G, lo, hi)
+        if out is None:
+            return None, 1
+        y = polish_active_set(np.eye(r), -Z.T @ x0, G, lo, hi, out[0], self.rank_tol, out[1], (tlo, thi))
+        return x0 + Z @ y, 1
+
+    def _raise_failure(self, k, ineq, x0, Z):
+        """Tell infeasible hard rows (nothing satisfies 𝓘 at level 1) from a solver failure."""
+        if k == 1:
+            r = Z.shape[1]
+            G, lo, hi = ineq.reduced(x0, Z)
+            if self.engine.solve(-1, np.eye(r), np.zeros(r), G, lo, hi) is None:
+                raise InfeasibleHardConstraints(f"the hard rows admit no solution ({self.engine.name}: infeasible)")
+        raise NoSolutionFound(k, self.name, f"the {self.engine.name} QP found no solution", partial=x0 if k > 1 else None)

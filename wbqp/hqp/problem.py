@@ -1,0 +1,190 @@
+"""The matrix-level hierarchy: levels, their costs, and the solution object.
+
+Levels k = 1..p, level 1 highest. Level k has an optional equality part
+``A_k x ≈ b_k`` and an optional inequality part ``l_k ≤ C_k x ≤ u_k``, with
+optional per-row weights (equality rows first, then inequality rows). Level k
+minimises
+
+    f_k(x) = ½‖W_k (A_k x − b_k)‖² + ½‖W'_k v_k(x)‖²,
+    v_k(x) = max(0, l_k − C_k x) + max(0, C_k x − u_k)   (row-wise violation),
+
+over the set of optimal solutions of all higher levels, while the hard rows
+(a :class:`Level` whose rows must hold exactly) hold at every level. This module
+knows only matrices: it never imports a robot library.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInput, WbqpError
+
+
+class InfeasibleHardConstraints(WbqpError):
+    """The hard rows admit no solution."""
+
+
+class NoSolutionFound(WbqpError):
+    """A backend failed at a level (1-based ``level``); ``partial`` is the solution through level − 1, if any."""
+
+    def __init__(self, level: int, backend: str, detail: str = "", partial=None):
+        self.level = level
+        self.backend = backend
+        self.partial = partial
+        super().__init__(f"backend {backend!r} found no solution at level {level}" + (f": {detail}" if detail else ""))
+
+
+def _array(value, name: str, level: str, ndim: int) -> np.ndarray | None:
+    if value is None:
+        return None
+    arr = np.array(value, dtype=float, ndmin=ndim)  # a copy: the caller may reuse its buffers
+    if arr.ndim != ndim:
+        raise InvalidInput(f"level {level!r}: {name} must be {ndim}-D, got shape {arr.shape}")
+    if np.isnan(arr).any() or (name in ("A", "b", "C") and not np.isfinite(arr).all()):
+        bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
+        raise InvalidInput(f"level {level!r}: {name} has non-finite entries at {bad}")
+    return arr
+
+
+class Level:
+    """One priority level (or the hard rows) of a hierarchy.
+
+    A (m_eq, n), b (m_eq,); C (m_in, n), lower/upper (m_in,) with ±inf allowed;
+    weights: None (all 1), a scalar, or (m_eq + m_in,) non-negative, equality rows first.
+    """
+
+    __slots__ = ("A", "b", "C", "lower", "upper", "weights", "name", "n")
+
+    def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = ""):
+        self.name = name
+        self.A = _array(A, "A", name, 2)
+        self.b = _array(b, "b", name, 1)
+        self.C = _array(C, "C", name, 2)
+        self.lower = _array(lower, "lower", name, 1)
+        self.upper = _array(upper, "upper", name, 1)
+        if (self.A is None) != (self.b is None):
+            raise InvalidInput(f"level {name!r}: A and b go together (got A {_shape(self.A)}, b {_shape(self.b)})")
+        if self.A is not None and self.A.shape[0] != self.b.shape[0]:
+            raise InvalidInput(f"level {name!r}: A has {self.A.shape[0]} rows but b has shape {self.b.shape}")
+        if self.C is not None:
+            m = self.C.shape[0]
+            if self.lower is None and self.upper is None:
+                raise InvalidInput(f"level {name!r}: C needs lower and/or upper")
+            self.lower = np.full(m, -np.inf) if self.lower is None else self.lower
+            self.upper = np.full(m, np.inf) if self.upper is None else self.upper
+            for key, vec in (("lower", self.lower), ("upper", self.upper)):
+                if vec.shape != (m,):
+                    raise InvalidInput(f"level {name!r}: C has {m} rows but {key} has shape {vec.shape}")
+            if np.isposinf(self.lower).any() or np.isneginf(self.upper).any():
+                raise InvalidInput(f"level {name!r}: lower = +inf or upper = -inf makes a row infeasible")
+            bad = np.flatnonzero(self.lower > self.upper)
+            if bad.size:
+                raise InvalidInput(f"level {name!r}: lower > upper at rows {bad.tolist()}")
+        elif self.lower is not None or self.upper is not None:
+            raise InvalidInput(f"level {name!r}: lower/upper given without C")
+        ns = {M.shape[1] for M in (self.A, self.C) if M is not None}
+        if len(ns) > 1:
+            raise InvalidInput(f"level {name!r}: A has shape {self.A.shape} but C has shape {self.C.shape}")
+        self.n = ns.pop() if ns else None
+        m = self.m_eq + self.m_in
+        if weights is None:
+            self.weights = np.ones(m)
+        else:
+            w = np.array(weights, dtype=float)
+            w = np.full(m, float(w)) if w.ndim == 0 else w
+            if w.shape != (m,):
+                raise InvalidInput(f"level {name!r}: weights has shape {w.shape}, expected () or ({m},) (equality rows first)")
+            if not np.isfinite(w).all() or (w < 0).any():
+                raise InvalidInput(f"level {name!r}: weights must be finite and non-negative")
+            self.weights = w
+
+    @property
+    def m_eq(self) -> int:
+        return 0 if self.A is None else self.A.shape[0]
+
+    @property
+    def m_in(self) -> int:
+        return 0 if self.C is None else self.C.shape[0]
+
+    @property
+    def w_eq(self) -> np.ndarray:
+        return self.weights[: self.m_eq]
+
+    @property
+    def w_in(self) -> np.ndarray:
+        return self.weights[self.m_eq :]
+
+    def violation(self, x: np.ndarray) -> np.ndarray:
+        """Row-wise violation v(x) ≥ 0 of the inequality rows (m_in,)."""
+        if self.C is None:
+            return np.zeros(0)
+        Cx = self.C @ x
+        return np.maximum(0.0, self.lower - Cx) + np.maximum(0.0, Cx - self.upper)
+
+    def cost(self, x: np.ndarray) -> float:
+        """f(x) = ½‖W(Ax − b)‖² + ½‖W' v(x)‖²."""
+        f = 0.0
+        if self.A is not None:
+            f += 0.5 * float(np.sum((self.w_eq * (self.A @ x - self.b)) ** 2))
+        if self.C is not None:
+            f += 0.5 * float(np.sum((self.w_in * self.violation(x)) ** 2))
+        return f
+
+    def signature(self) -> tuple:
+        """Shapes only: two levels with the same signature can share a backend workspace."""
+        return (self.m_eq, self.m_in, self.n)
+
+    def __repr__(self) -> str:
+        return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n})"
+
+
+def _shape(a):
+    return None if a is None else a.shape
+
+
+@dataclass
+class Solution:
+    """The result of a hierarchy solve.
+
+    x: (n,) always finite; costs: (p,) f_k(x) in the metric of the module docstring;
+    status: per level, "optimal", or "failed" / "not solved" when a backend degraded;
+    hard_violation: max violation of the hard rows at x; backend: its name;
+    info: backend-specific figures (iterations, timings in s).
+    """
+
+    x: np.ndarray
+    costs: np.ndarray
+    status: list[str]
+    hard_violation: float
+    backend: str
+    info: dict = field(default_factory=dict)
+
+
+def check_hierarchy(levels, hard) -> int:
+    """Validate a hierarchy; return the number of variables n."""
+    if not isinstance(levels, (list, tuple)):
+        raise InvalidInput(f"levels must be a list of hqp.Level, got {type(levels).__name__}")
+    all_levels = list(levels) + ([hard] if hard is not None else [])
+    for i, lvl in enumerate(all_levels):
+        if not isinstance(lvl, Level):
+            raise InvalidInput(f"levels[{i}] is a {type(lvl).__name__}, not an hqp.Level")
+    ns = {(lvl.name or f"#{i + 1}", lvl.n) for i, lvl in enumerate(all_levels) if lvl.n is not None}
+    sizes = {n for _, n in ns}
+    if not sizes:
+        raise InvalidInput("the hierarchy has no rows: the number of variables is unknown")
+    if len(sizes) > 1:
+        raise InvalidInput(f"levels disagree on the number of variables: {sorted(ns, key=str)}")
+    return sizes.pop()
+
+
+def hard_violation(hard: Level | None, x: np.ndarray) -> float:
+    if hard is None:
+        return 0.0
+    v = 0.0
+    if hard.A is not None:
+        v = max(v, float(np.max(np.abs(hard.A @ x - hard.b), initial=0.0)))
+    if hard.C is not None:
+        v = max(v, float(np.max(hard.violation(x), initial=0.0)))
+    return v

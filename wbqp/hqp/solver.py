@@ -1,0 +1,65 @@
+"""Solver: a persistent hierarchy solver over one backend; ``solve`` for one-off calls."""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from ..errors import InvalidInput
+from . import backends as _backends
+from .problem import InfeasibleHardConstraints, Level, NoSolutionFound, Solution, check_hierarchy, hard_violation
+
+log = logging.getLogger(__name__)
+
+
+class Solver:
+    """Solve strict hierarchies with one backend, keeping its workspace between calls.
+
+    ``on_failure="raise"`` (default) raises :class:`NoSolutionFound` when the backend fails
+    at a level; ``"partial"`` returns the solution through the last solved level (or
+    zeros), with a warning and status "failed"/"not solved". ``hard_tol`` (default 1e-6)
+    is the hard-row violation above which :class:`InfeasibleHardConstraints` is raised.
+    """
+
+    def __init__(self, backend: str = "default", on_failure: str = "raise", hard_tol: float = 1e-6, **options):
+        if on_failure not in ("raise", "partial"):
+            raise InvalidInput(f"on_failure must be 'raise' or 'partial', not {on_failure!r}")
+        self.backend = _backends.make(backend, **options)
+        self.on_failure = on_failure
+        self.hard_tol = hard_tol
+
+    def solve(self, levels: list[Level], hard: Level | None = None) -> Solution:
+        n = check_hierarchy(levels, hard)
+        t0 = time.perf_counter()
+        try:
+            x, status, info = self.backend.solve(list(levels), hard, n)
+        except NoSolutionFound as exc:
+            if self.on_failure == "raise":
+                raise
+            level = min(exc.level, len(levels))  # level p + 1: the final minimum-norm step
+            log.warning("%s; returning the solution through level %d", exc, level - 1)
+            x = exc.partial if exc.partial is not None else np.zeros(n)
+            status = ["optimal"] * (level - 1) + ["failed"] + ["not solved"] * (len(levels) - level)
+            info = {}
+        info["solve_time_s"] = time.perf_counter() - t0
+        if not np.all(np.isfinite(x)):
+            raise NoSolutionFound(0, self.backend.name, "the backend returned a non-finite x")
+        viol = hard_violation(hard, x)
+        if viol > self.hard_tol and self.backend.name != "pinv":
+            raise InfeasibleHardConstraints(
+                f"the hard rows do not hold (max violation {viol:.3g} > hard_tol {self.hard_tol:g}) with backend {self.backend.name!r}"
+            )
+        costs = np.array([lvl.cost(x) for lvl in levels])
+        return Solution(x=np.asarray(x, dtype=float), costs=costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
+
+
+def solve(levels: list[Level], hard: Level | None = None, backend: str = "default", **options) -> Solution:
+    """Solve a hierarchy once (see :class:`Solver`)."""
+    return Solver(backend, **options).solve(levels, hard)
+
+
+def backends() -> list[str]:
+    """Backend names available in this install."""
+    return _backends.available()
