@@ -21,6 +21,7 @@ N_PER_FAMILY = 200
 # tolerance (relative to max(1, f_k*)), the hard-row tolerance, and how many of the 200
 # instances of a family it may refuse with NoSolutionFound (never a wrong answer).
 CLAIMS = {
+    "default": (1e-6, 1e-7, 0),
     "nullspace": (1e-6, 1e-7, 0),
     "nullspace-proxqp": (1e-6, 1e-7, 0),
     "cascade-proxqp": (1e-6, 1e-7, 0),
@@ -82,8 +83,23 @@ def test_backend_matches_reference(backend, family, references):
     _check_family(_solver(backend), references[family], *CLAIMS[backend])
 
 
-def test_default_is_nullspace_and_exact(references):
-    assert hqp.Solver().backend.name == "nullspace"
+def test_default_is_auto():
+    assert hqp.Solver().backend.name == "auto"
+
+
+def test_auto_takes_each_path():
+    rng = np.random.default_rng(3)
+    n = 6
+    eq = [hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2)) for _ in range(2)]
+    loose = hqp.Level(C=np.eye(n), lower=-100 * np.ones(n), upper=100 * np.ones(n))
+    tight = hqp.Level(C=np.eye(n), lower=-1e-3 * np.ones(n), upper=1e-3 * np.ones(n))
+    mixed = eq + [hqp.Level(A=rng.normal(size=(1, n)), b=[1.0], C=rng.normal(size=(1, n)), lower=[5.0])]
+    assert hqp.solve(eq, loose).info["path"] == "least-squares"
+    assert hqp.solve(eq, tight).info["path"] == "daqp-hierarchical"
+    assert hqp.solve(mixed, tight).info["path"] == "nullspace"
+    for levels, hard in ((eq, loose), (eq, tight), (mixed, tight)):
+        x = reference(levels, hard, n)
+        assert lexicographic_ok(hqp.solve(levels, hard).costs, [lvl.cost(x) for lvl in levels])
 
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))

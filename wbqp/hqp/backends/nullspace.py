@@ -131,7 +131,8 @@ class NullspaceBackend(Backend):
         self.rank_tol = rank_tol
         self.violated_tol = violated_tol
 
-    def solve(self, levels: list[Level], hard: Level | None, n: int):
+    def solve(self, levels: list[Level], hard: Level | None, n: int, fast_only: bool = False):
+        """The cascade; with ``fast_only`` it returns None as soon as a level needs a QP."""
         x0 = np.zeros(n)
         Z = np.eye(n)
         ineq = _Ineq(n, self.band)
@@ -163,6 +164,8 @@ class NullspaceBackend(Backend):
                     x0, Z = x0 + Z @ z, Z @ N
                     status.append("optimal")
                     continue
+            if fast_only:
+                return None
             y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq)
             qp_count += 1
             if y is None:
@@ -184,6 +187,8 @@ class NullspaceBackend(Backend):
                 _, N, _ = lstsq_and_null(F, None, self.rank_tol)
                 Z = ZQ @ N
             status.append("optimal")
+        if fast_only and Z.shape[1] and not ineq.holds(x0 - Z @ (Z.T @ x0)):
+            return None
         x, final_qp = self._minimum_norm(x0, Z, ineq)
         info = {"qp_count": qp_count + final_qp, "nullspace_dim": Z.shape[1], "minimum_norm": x is not None}
         if x is None:  # x0 is optimal for every level; only the regularisation is missing

@@ -1,0 +1,44 @@
+"""The default backend (``default`` = ``auto``): the fastest exact path for each hierarchy.
+
+1. When no level needs a QP (every level's minimum-norm least-squares solution satisfies
+   the inequality set: the loose case), :mod:`.nullspace`'s least-squares fast path is the
+   answer — a few QRs, no QP.
+2. Otherwise, when DAQP's native hierarchical metric equals the documented one for this
+   hierarchy (:func:`.daqp_native.exact_metric`: equality levels, and inequality-only
+   levels with w'‖c‖ constant), one native DAQP call (:mod:`.daqp_native`) solves it.
+3. Otherwise — or if DAQP fails — the :mod:`.nullspace` cascade with QPs.
+
+Every path is exact in the documented metric; the choice is made per call, from the data.
+``info["path"]`` says which one answered.
+"""
+
+from __future__ import annotations
+
+from ..problem import Level, NoSolutionFound
+from .base import Backend
+from .daqp_native import DaqpBackend, exact_metric
+from .nullspace import NullspaceBackend
+
+
+class AutoBackend(Backend):
+    name = "auto"
+
+    def __init__(self, **options):
+        self.nullspace = NullspaceBackend(**options)
+        self.daqp = DaqpBackend()
+
+    def solve(self, levels: list[Level], hard: Level | None, n: int):
+        out = self.nullspace.solve(levels, hard, n, fast_only=True)
+        if out is not None:
+            out[2]["path"] = "least-squares"
+            return out
+        if exact_metric(levels):
+            try:
+                x, status, info = self.daqp.solve(levels, hard, n)
+                info["path"] = "daqp-hierarchical"
+                return x, status, info
+            except NoSolutionFound:
+                pass
+        x, status, info = self.nullspace.solve(levels, hard, n)
+        info["path"] = "nullspace"
+        return x, status, info
