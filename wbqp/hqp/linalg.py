@@ -1,5 +1,9 @@
 """Rank-revealing QR helpers shared by the exact backends.
 
+Written here because scipy offers the factorisation (``geqp3``) but not these uses of it:
+a minimum-norm least-squares solve together with the nullspace basis from one QR, new
+orthonormal rows against a frozen set, and active-set polishing of a QP solution.
+
 Everything here is one column-pivoted Householder QR (LAPACK ``geqp3`` through
 scipy), never an SVD: the rank is read off |R_ii| with a relative tolerance
 ``rank_tol`` (default 1e-9, relative to max(1, |R_00|)).
