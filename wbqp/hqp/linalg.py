@@ -1,8 +1,8 @@
 """Rank-revealing QR helpers shared by the exact backends.
 
 Written here because scipy offers the factorisation (``geqp3``) but not these uses of it:
-a minimum-norm least-squares solve together with the nullspace basis from one QR, new
-orthonormal rows against a frozen set, and active-set polishing of a QP solution.
+a minimum-norm least-squares solve together with the nullspace basis from one QR, and
+active-set polishing of a QP solution.
 
 Everything here is one column-pivoted Householder QR (LAPACK ``geqp3`` through
 scipy), never an SVD: the rank is read off |R_ii| with a relative tolerance
@@ -51,18 +51,6 @@ def lstsq_and_null(M: np.ndarray, c: np.ndarray | None, tol: float = RANK_TOL, f
             y = scipy.linalg.solve_triangular(Rt, Qt.T @ c[piv], check_finite=False)
             z = Q[:, :k] @ y
     return (z, Q[:, k:], k, Q) if full else (z, Q[:, k:], k)
-
-
-def orthonormal_new_rows(F: np.ndarray, A: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
-    """Orthonormal rows spanning row(A) minus row(F) (F has orthonormal rows): (k, n)."""
-    if A.shape[0] == 0:
-        return np.zeros((0, A.shape[1]))
-    Ap = A - (A @ F.T) @ F if F.shape[0] else A
-    Q, R, _ = scipy.linalg.qr(Ap.T, pivoting=True, mode="economic", check_finite=False)
-    scale = max(1.0, float(np.linalg.norm(A, axis=1).max()))
-    d = np.abs(np.diag(R))
-    k = int(np.count_nonzero(d > tol * scale))
-    return Q[:, :k].T
 
 
 def polish_active_set(K, d, G, lo, hi, y, rank_tol: float = RANK_TOL, active=None, targets=None, rounds: int = 3):

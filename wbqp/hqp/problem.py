@@ -132,10 +132,6 @@ class Level:
             f += 0.5 * float(np.sum((self.w_in * self.violation(x)) ** 2))
         return f
 
-    def signature(self) -> tuple:
-        """Shapes only: two levels with the same signature can share a backend workspace."""
-        return (self.m_eq, self.m_in, self.n)
-
     def __repr__(self) -> str:
         return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n})"
 
