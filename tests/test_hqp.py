@@ -305,3 +305,19 @@ def test_duplicating_hard_rows_changes_nothing(seed):
     a = hqp.solve(levels, hard)
     b = hqp.solve(levels, dup)
     assert lexicographic_ok(b.costs, a.costs)
+
+
+def test_missing_solver_names_the_package(monkeypatch):
+    import qpsolvers
+
+    monkeypatch.setattr(qpsolvers, "available_solvers", [s for s in qpsolvers.available_solvers if s != "piqp"])
+    with pytest.raises(InvalidInput, match="needs the QP solver 'piqp'.*pip install piqp"):
+        hqp.Solver("cascade-piqp")
+    assert "cascade-piqp" not in hqp.backends()
+
+
+def test_non_finite_never_returned(monkeypatch):
+    solver = hqp.Solver()
+    monkeypatch.setattr(solver.backend, "solve", lambda *a: (np.array([np.nan, 0.0]), ["optimal"], {}))
+    with pytest.raises(hqp.NoSolutionFound, match="non-finite"):
+        solver.solve([hqp.Level(A=np.eye(2), b=np.ones(2))])
