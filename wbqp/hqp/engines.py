@@ -26,6 +26,21 @@ import numpy as np
 _BIG = 1e20  # finite stand-in for ±inf where a solver wants finite bounds
 
 
+def feasible(G, lo, hi, y, tol) -> bool:
+    """Every row within tol·(1 + |G y|) of [lo, hi]."""
+    if not G.shape[0]:
+        return True
+    Gy = G @ y
+    slack = tol * (1.0 + np.abs(Gy))
+    return bool(np.all(Gy >= lo - slack) and np.all(Gy <= hi + slack))
+
+
+def _active(z) -> np.ndarray:
+    """Rows with a non-zero multiplier (relative to the largest)."""
+    z = np.abs(np.asarray(z, dtype=float))
+    return z > 1e-9 * max(1.0, float(z.max(initial=0.0)))
+
+
 class QPEngine:
     name = "engine"
 
@@ -122,9 +137,8 @@ class ProxqpEngine(QPEngine):
                 eps_abs=1e-9, eps_rel=0.0, max_iter=self.max_iter, primal_infeasibility_solving=True,
             )
             x = np.asarray(r.x)
-            if np.all(np.isfinite(x)) and _feasible(G, lo, hi, x, 1e-8):
-                z = np.asarray(r.z)
-                out = x, np.abs(z) > 1e-9 * max(1.0, float(np.max(np.abs(z), initial=0.0)))
+            if np.all(np.isfinite(x)) and feasible(G, lo, hi, x, 1e-8):
+                out = x, _active(r.z)
         return out
 
     def _solve(self, slot, H, g, G, lo, hi, eps_abs, eps_primal_inf):
@@ -154,9 +168,7 @@ class ProxqpEngine(QPEngine):
         qp.solve()
         if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
             return None
-        z = np.asarray(qp.results.z)
-        active = np.abs(z) > 1e-9 * max(1.0, float(np.max(np.abs(z), initial=0.0)))
-        return qp.results.x.copy(), active
+        return qp.results.x.copy(), _active(qp.results.z)
 
 
 # Accurate settings per solver (their defaults are ~1e-5 to 1e-3).
@@ -184,10 +196,6 @@ _LOOSE = {
 _LAST_RESORT = {"proxqp": ((dict(eps_abs=1e-9, eps_rel=0.0, primal_infeasibility_solving=True), 0.0),)}
 
 
-def _feasible(G, lo, hi, y, tol) -> bool:
-    Gy = G @ y
-    slack = tol * (1.0 + np.abs(Gy))
-    return bool(np.all(Gy >= lo - slack) and np.all(Gy <= hi + slack))
 
 
 class QpsolversEngine(QPEngine):
@@ -253,15 +261,14 @@ class QpsolversEngine(QPEngine):
                 # the solver's "found" (the last-resort settings excepted), and in any case a
                 # point that meets every row within 1e-8 by our own check
                 found = sol.found or attempt.get("primal_infeasibility_solving", False)
-                if found and _feasible(G, lo, hi, sol.x, self.accept_tol):
+                if found and feasible(G, lo, hi, sol.x, self.accept_tol):
                     break
             sol = None
         if sol is None:
             return None
         active = None
         if sol.z is not None and hq.size:
-            z = np.abs(np.asarray(sol.z))
-            act = z > 1e-9 * max(1.0, float(z.max(initial=0.0)))
+            act = _active(sol.z)
             active = np.zeros(G.shape[0], bool)
             active[np.flatnonzero(up)] |= act[: up.sum()]
             active[np.flatnonzero(down)] |= act[up.sum() :]

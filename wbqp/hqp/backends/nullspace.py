@@ -52,7 +52,7 @@ import logging
 import numpy as np
 
 from ...errors import InvalidInput
-from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine
+from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine, feasible
 from ..linalg import RANK_TOL, lstsq_and_null, polish_active_set
 from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
 from .base import Backend
@@ -80,11 +80,7 @@ class _Ineq:
             self.hi = np.concatenate([self.hi, hi + self.band * (1.0 + np.abs(hi))])
 
     def holds(self, x: np.ndarray, tol: float = 1e-10) -> bool:
-        if not self.C.shape[0]:
-            return True
-        Cx = self.C @ x
-        slack = tol * (1.0 + np.abs(Cx))
-        return bool(np.all(Cx >= self.lo - slack) and np.all(Cx <= self.hi + slack))
+        return feasible(self.C, self.lo, self.hi, x, tol)
 
     def reduced(self, x0: np.ndarray, B: np.ndarray, with_targets: bool = False):
         """Rows and bounds in the coordinates y of x = x₀ + B y.
@@ -106,6 +102,21 @@ class _Ineq:
         if with_targets:
             return CB[keep], lo[keep], hi[keep], (self.lo0 - Cx0)[keep], (self.hi0 - Cx0)[keep]
         return CB[keep], lo[keep], hi[keep]
+
+
+def eliminate_hard_equalities(hard: Level | None, n: int, rank_tol: float = RANK_TOL):
+    """(x₀, Z): the minimum-norm solution of the hard equality rows and their nullspace basis.
+
+    Raises InfeasibleHardConstraints when the rows are inconsistent (least-squares residual
+    above 1e-7·(1 + max|b|)).
+    """
+    if hard is None or hard.A is None:
+        return np.zeros(n), np.eye(n)
+    x0, Z, _ = lstsq_and_null(hard.A, hard.b, rank_tol)
+    res = float(np.max(np.abs(hard.A @ x0 - hard.b), initial=0.0))
+    if res > 1e-7 * (1.0 + float(np.max(np.abs(hard.b), initial=0.0))):
+        raise InfeasibleHardConstraints(f"the hard equality rows are inconsistent (least-squares residual {res:.3g})")
+    return x0, Z
 
 
 def make_engine(qp: str | QPEngine) -> QPEngine:
@@ -133,14 +144,8 @@ class NullspaceBackend(Backend):
 
     def solve(self, levels: list[Level], hard: Level | None, n: int, fast_only: bool = False):
         """The cascade; with ``fast_only`` it returns None as soon as a level needs a QP."""
-        x0 = np.zeros(n)
-        Z = np.eye(n)
+        x0, Z = eliminate_hard_equalities(hard, n, self.rank_tol)
         ineq = _Ineq(n, self.band)
-        if hard is not None and hard.A is not None:
-            x0, Z, _ = lstsq_and_null(hard.A, hard.b, self.rank_tol)
-            res = float(np.max(np.abs(hard.A @ x0 - hard.b), initial=0.0))
-            if res > 1e-7 * (1.0 + float(np.max(np.abs(hard.b), initial=0.0))):
-                raise InfeasibleHardConstraints(f"the hard equality rows are inconsistent (least-squares residual {res:.3g})")
         if hard is not None and hard.C is not None:
             ineq.add(hard.C, hard.lower, hard.upper)
         status: list[str] = []

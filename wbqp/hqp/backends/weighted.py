@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg import lstsq_and_null
-from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
+from ..problem import Level, NoSolutionFound
 from .base import Backend
-from .nullspace import make_engine
+from .nullspace import eliminate_hard_equalities, make_engine
 
 
 class WeightedBackend(Backend):
@@ -33,11 +32,7 @@ class WeightedBackend(Backend):
             omega = [10.0 ** (4 - 2 * k) for k in range(len(levels))]
         if len(omega) != len(levels):
             raise NoSolutionFound(1, self.name, f"{len(omega)} level weights for {len(levels)} levels")
-        x0, Z = np.zeros(n), np.eye(n)
-        if hard is not None and hard.A is not None:
-            x0, Z, _ = lstsq_and_null(hard.A, hard.b)
-            if np.max(np.abs(hard.A @ x0 - hard.b), initial=0.0) > 1e-7 * (1 + np.max(np.abs(hard.b), initial=0.0)):
-                raise InfeasibleHardConstraints("the hard equality rows are inconsistent")
+        x0, Z = eliminate_hard_equalities(hard, n)
         r = Z.shape[1]
         m = sum(int(np.count_nonzero(lvl.w_in > 0)) for lvl in levels)
         H = np.zeros((r + m, r + m))
