@@ -9,8 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wbqp import InvalidInput, WbqpError
-from wbqp import hqp
+from wbqp import InvalidInput, WbqpError, hqp
 from wbqp.hqp.backends.daqp_native import equalize_rows, exact_metric
 
 from .hqp_problems import FAMILIES, lexicographic_ok, reference

@@ -1,21 +1,28 @@
 """wbqp: whole-body control of leg-wheeled robots by strict-priority quadratic programming.
 
-Public names: :func:`load_robot`, :class:`RobotModel`, and the errors in :mod:`wbqp.errors`.
+Public names: :func:`load_robot`, :class:`RobotModel`, :class:`Stack`, :func:`load_stack`,
+:class:`IKController`, and the errors in :mod:`wbqp.errors`. Task types are in
+:mod:`wbqp.tasks`, constraint types in :mod:`wbqp.constraints`, the solvers in :mod:`wbqp.hqp`.
 """
 
 from __future__ import annotations
 
 import logging
 
+from . import constraints, tasks
+from .controller import IKController
 from .errors import (
     DescriptionError,
     FrameNotFound,
     InvalidInput,
     JointNotFound,
     RobotNotFound,
+    StackFileError,
     WbqpError,
 )
 from .robot import RobotModel, load_robot
+from .stack import Stack
+from .stackfile import load_stack
 
 __version__ = "0.1.0"
 
@@ -24,10 +31,16 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 __all__ = [
     "DescriptionError",
     "FrameNotFound",
+    "IKController",
     "InvalidInput",
     "JointNotFound",
     "RobotModel",
     "RobotNotFound",
+    "Stack",
+    "StackFileError",
     "WbqpError",
+    "constraints",
     "load_robot",
+    "load_stack",
+    "tasks",
 ]

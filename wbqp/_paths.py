@@ -1,8 +1,10 @@
-"""Where robot descriptions are looked up.
+"""Where robot descriptions and stack files are looked up by name.
 
-Search order: the directories in the ``WBQP_ROBOTS_PATH`` environment variable
+Robots: the directories in the ``WBQP_ROBOTS_PATH`` environment variable
 (``os.pathsep``-separated), then the project's ``robots/`` folder (a source
 checkout or an editable install), then the copy installed with the package.
+Stack files: likewise ``WBQP_STACKS_PATH``, the project's ``tasks/``, then the
+installed copy.
 """
 
 from __future__ import annotations
@@ -35,6 +37,33 @@ def find_robot(name: str) -> Path | None:
     """The ``robot.yaml`` of the robot called ``name``, or None."""
     for d in robots_dirs():
         f = d / name / "robot.yaml"
+        if f.is_file():
+            return f
+    return None
+
+
+def stacks_dirs() -> list[Path]:
+    """Directories searched for ``<name>.yaml`` stack files, in priority order."""
+    dirs = [Path(p) for p in os.environ.get("WBQP_STACKS_PATH", "").split(os.pathsep) if p]
+    dirs.append(_PACKAGE_DIR.parent / "tasks")
+    dirs.append(_PACKAGE_DIR / "_stacks")
+    return [d for d in dirs if d.is_dir()]
+
+
+def available_stacks() -> list[str]:
+    """Names of the stack files that :func:`wbqp.load_stack` finds by name."""
+    names: list[str] = []
+    for d in stacks_dirs():
+        for f in sorted(d.glob("*.yaml")):
+            if f.stem not in names:
+                names.append(f.stem)
+    return names
+
+
+def find_stack(name: str) -> Path | None:
+    """The stack file called ``name`` (without ``.yaml``), or None."""
+    for d in stacks_dirs():
+        f = d / f"{name}.yaml"
         if f.is_file():
             return f
     return None

@@ -71,3 +71,14 @@ class DescriptionError(WbqpError):
 
 class InvalidInput(WbqpError, ValueError):
     """An argument with the wrong shape, a non-finite value or an out-of-range value."""
+
+
+class StackFileError(WbqpError):
+    """A stack file that is missing or invalid; the message names the file, the task and the key."""
+
+    def __init__(self, path, message: str, task: str | None = None, key: str | None = None):
+        self.path = str(path)
+        self.task = task
+        self.key = key
+        where = self.path + (f", task {task!r}" if task else "") + (f", key {key!r}" if key else "")
+        super().__init__(f"{where}: {message}")

@@ -184,6 +184,13 @@ class RobotModel:
         self._q[:] = q
         self._com_valid = False
 
+    @property
+    def q(self) -> np.ndarray:
+        """The configuration of the last :meth:`update` (nq,), read-only; NaN before the first."""
+        view = self._q.view()
+        view.flags.writeable = False
+        return view
+
     def _at(self, q: np.ndarray | None) -> None:
         if q is not None:
             self.update(q)

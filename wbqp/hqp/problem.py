@@ -55,7 +55,7 @@ class Level:
     weights: None (all 1), a scalar, or (m_eq + m_in,) non-negative, equality rows first.
     """
 
-    __slots__ = ("A", "b", "C", "lower", "upper", "weights", "name", "n")
+    __slots__ = ("A", "C", "b", "lower", "n", "name", "upper", "weights")
 
     def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = ""):
         self.name = name

@@ -6,7 +6,9 @@
 2. Otherwise, when DAQP's native hierarchical metric equals the documented one for this
    hierarchy (:func:`.daqp_native.exact_metric`: equality levels, and inequality-only
    levels with w'‖c‖ constant), one native DAQP call (:mod:`.daqp_native`) solves it.
-3. Otherwise — or if DAQP fails — the :mod:`.nullspace` cascade with QPs.
+3. Otherwise — or if DAQP fails, or its x violates a hard row by more than
+   ``HARD_CHECK`` (1e-9; seen at 2.6e-5 on CENTAURO with a joint at its limit) — the
+   :mod:`.nullspace` cascade with QPs.
 
 Every path is exact in the documented metric; the choice is made per call, from the data.
 ``info["path"]`` says which one answered.
@@ -14,10 +16,12 @@ Every path is exact in the documented metric; the choice is made per call, from 
 
 from __future__ import annotations
 
-from ..problem import Level, NoSolutionFound
+from ..problem import Level, NoSolutionFound, hard_violation
 from .base import Backend
 from .daqp_native import DaqpBackend, exact_metric
 from .nullspace import NullspaceBackend
+
+HARD_CHECK = 1e-9
 
 
 class AutoBackend(Backend):
@@ -35,8 +39,9 @@ class AutoBackend(Backend):
         if exact_metric(levels):
             try:
                 x, status, info = self.daqp.solve(levels, hard, n)
-                info["path"] = "daqp-hierarchical"
-                return x, status, info
+                if hard_violation(hard, x) <= HARD_CHECK:
+                    info["path"] = "daqp-hierarchical"
+                    return x, status, info
             except NoSolutionFound:
                 pass
         x, status, info = self.nullspace.solve(levels, hard, n)

@@ -134,6 +134,9 @@ class DaqpBackend(Backend):
             None, None, np.ascontiguousarray(A), np.concatenate(hi), np.concatenate(lo),
             np.concatenate(sense), break_points=bp, **self.settings,
         )
-        if flag < 0 or not np.all(np.isfinite(x)):
+        # 1 optimal, 2 soft-optimal (soft rows violated: the hierarchical case). Other
+        # non-negative flags are not trusted: flag 3 was seen returning x = 0 with a
+        # reachable level-2 target on CENTAURO (tests/test_controller.py).
+        if flag not in (1, 2) or not np.all(np.isfinite(x)):
             raise NoSolutionFound(1, self.name, f"DAQP exit flag {flag}")
         return np.asarray(x, dtype=float), ["optimal"] * len(levels), {"exitflag": int(flag), "iterations": info["iterations"]}

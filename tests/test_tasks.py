@@ -1,0 +1,169 @@
+"""Contract tests for every registered task and constraint type (registry-driven).
+
+A new type is covered by adding its file: its ``examples(robot)`` instances are checked
+here against finite differences of their error (tasks) or value (inequality constraints).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import wbqp
+from wbqp.terms import registered
+
+N_CONFIGS = 20
+EPS = 1e-6
+
+
+@pytest.mark.parametrize("type_name", list(registered()))
+def test_every_type_has_examples(robot, type_name):
+    cls = registered()[type_name]
+    examples = cls.examples(robot)
+    assert examples, f"{type_name}.examples(robot) must return at least one instance"
+    assert all(isinstance(e, cls) for e in examples)
+
+
+def _fd_check(robot, term, rng):
+    """Compare J δ with a central difference of e (tasks: ė = −J q̇) or g (constraints: ġ = C q̇)."""
+    worst = 0.0
+    for _ in range(N_CONFIGS):
+        q_anchor = robot.random_configuration(rng, spread=0.5)
+        q = robot.random_configuration(rng, spread=0.5)
+        robot.update(q_anchor)
+        f = term.compute_error if isinstance(term, wbqp.tasks.Task) else term.compute_value
+        f()  # targets/anchors that default to "hold" are taken here, away from q
+        robot.update(q)
+        f0 = f().copy()
+        J = term.compute_jacobian().copy()
+        sign = -1.0 if isinstance(term, wbqp.tasks.Task) else 1.0
+        for _ in range(3):
+            d = rng.normal(size=robot.nv)
+            robot.update(pin.integrate(robot.model, q, EPS * d))
+            fp = f().copy()
+            robot.update(pin.integrate(robot.model, q, -EPS * d))
+            fm = f().copy()
+            fd = (fp - fm) / (2 * EPS)
+            scale = 1.0 + np.abs(fd).max() + np.abs(f0).max()
+            err = np.abs(fd - sign * J @ d).max() / scale
+            worst = max(worst, err)
+    return worst
+
+
+@pytest.mark.parametrize("type_name", [n for n, c in registered().items() if c.has_error])
+def test_jacobian_matches_finite_differences(robot, type_name):
+    rng = np.random.default_rng(abs(hash(type_name)) % 2**32)
+    for term in registered()[type_name].examples(robot):
+        worst = _fd_check(robot, term, rng)
+        assert worst < 1e-6, f"{term!r}: Jacobian vs finite differences, worst relative error {worst:.2e}"
+
+
+def test_every_type_without_error_says_what_its_rows_are(robot):
+    """Types with has_error = False (rows on q̇ itself) are checked explicitly here."""
+    no_error = {n for n, c in registered().items() if not c.has_error}
+    assert no_error == {"JointVelocity", "JointVelocityLimits"}, "add a rows test for the new type below"
+    robot.update(robot.home())
+    jv = wbqp.tasks.JointVelocity(robot, joints=["knee_pitch_1", "j_wheel_2"])
+    jv.set_target([0.5, -1.0])
+    jv.compute(0.001)
+    assert jv.A[0, robot.v_index("knee_pitch_1")] == 1.0 and jv.A[1, robot.v_index("j_wheel_2")] == 1.0
+    assert np.abs(jv.A).sum() == 2.0 and np.allclose(jv.b, [0.5, -1.0])
+    vl = wbqp.constraints.JointVelocityLimits(robot, joints=["knee_pitch_1"], limits={"knee_pitch_1": 2.0}, scale=0.5)
+    vl.compute(0.001)
+    assert np.allclose(vl.upper, [1.0]) and np.allclose(vl.lower, [-1.0])
+    assert vl.C[0, robot.v_index("knee_pitch_1")] == 1.0 and np.abs(vl.C).sum() == 1.0
+
+
+@pytest.mark.parametrize("type_name", [n for n, c in registered().items() if c.kind == "task"])
+def test_nan_target_is_refused(robot, type_name):
+    robot.update(robot.home())
+    for term in registered()[type_name].examples(robot):
+        term.compute(0.001)
+        bad = _target_like(robot, term)
+        with pytest.raises(wbqp.InvalidInput):
+            term.set_target(bad)
+
+
+def _target_like(robot, term):
+    if isinstance(term, wbqp.tasks.Frame):
+        return np.full(3, np.nan)
+    if isinstance(term, wbqp.tasks.Posture):
+        q = robot.home()
+        q[10] = np.nan
+        return q
+    return np.full(term.dim, np.nan)
+
+
+def test_orientation_error_is_eq19_with_the_short_path(robot):
+    from wbqp.tasks import _kinematics as kin
+
+    for theta in (0.3, 2.0, 3.0):
+        R_des = pin.utils.rpyToMatrix(0.0, 0.0, theta)
+        e, w = kin.orientation_error(R_des, np.eye(3))
+        assert np.allclose(e, [0, 0, np.sin(theta / 2)]) and np.isclose(w, np.cos(theta / 2))
+    # past π the short path turns the other way
+    e, w = kin.orientation_error(pin.utils.rpyToMatrix(0.0, 0.0, 3.5), np.eye(3))
+    assert e[2] < 0 and w > 0 and np.isclose(2 * np.arcsin(np.linalg.norm(e)), 2 * np.pi - 3.5)
+
+
+def test_indices_and_disabled_joints_shape_the_rows(robot):
+    robot.update(robot.home())
+    t = wbqp.tasks.Frame(robot, "arm1_7", indices=[0, 2, 5], disabled_joints=["j_arm1_1", "torso_yaw"])
+    t.compute(0.001)
+    assert t.A.shape == (3, robot.nv)
+    assert not t.A[:, robot.v_index("j_arm1_1")].any() and not t.A[:, robot.v_index("torso_yaw")].any()
+    t.set_joints(enabled_joints=["j_arm1_2", "j_arm1_3"])
+    t.compute(0.001)
+    cols = np.flatnonzero(np.abs(t.A).sum(axis=0))
+    assert set(cols) <= {robot.v_index("j_arm1_2"), robot.v_index("j_arm1_3")}
+    with pytest.raises(wbqp.InvalidInput, match=r"indices must be distinct integers in \[0, 6\)"):
+        t.set_indices([0, 6])
+    with pytest.raises(wbqp.JointNotFound, match="closest first"):
+        t.set_joints(disabled_joints=["knee_pitch_9"])
+
+
+def test_unknown_frame_lists_valid_names(robot):
+    with pytest.raises(wbqp.FrameNotFound, match="arm1_7") as exc:
+        wbqp.tasks.Frame(robot, "arm1_77")
+    assert exc.value.key == "distal_link"
+
+
+def test_wheel_footprint_zeroes_steering_and_spin_columns(robot):
+    robot.update(robot.random_configuration(np.random.default_rng(3)))
+    t = wbqp.tasks.WheelFootprint(robot)
+    t.compute(0.001)
+    for w in robot.wheels:
+        assert not t.A[:, robot.v_index(w.steering_joint)].any() and not t.A[:, robot.v_index(w.spin_joint)].any()
+    full = wbqp.tasks.WheelFootprint(robot, zero_steering_and_spin=False)
+    full.compute(0.001)
+    assert np.abs(full.A).sum() > 0 and t.A.shape == (8, robot.nv)
+
+
+def test_set_point_moves_the_task_point(robot):
+    q = robot.home()
+    robot.update(q)
+    t = wbqp.tasks.Frame(robot, "wheel_1", orientation=False)
+    t.set_target(robot.frame_position("wheel_1"))
+    t.compute(0.001)
+    assert np.abs(t.error).max() < 1e-12
+    t.set_point([0.0, 0.0, 0.1])
+    t.compute(0.001)
+    offset = robot.frame_placement("wheel_1").rotation @ [0.0, 0.0, 0.1]
+    assert np.allclose(t.error, -offset)
+
+
+def test_gain_is_a_rate_independent_of_the_control_rate(robot):
+    """Posture rows are linear in q: after 1 s at K = 2 1/s, e = (1 − K dt)^n e₀ ≈ exp(−2) e₀ at any rate."""
+    out = {}
+    for dt in (0.001, 0.004):
+        q0 = robot.home()
+        q0[robot.q_index("knee_pitch_1")] += 0.2
+        posture = wbqp.tasks.Posture(robot, gain=2.0)
+        ctrl = wbqp.IKController(robot, wbqp.Stack([posture]), dt=dt)
+        q = q0
+        for _ in range(round(1.0 / dt)):
+            _, q = ctrl.step(q)
+        out[dt] = (q - robot.home())[robot.q_index("knee_pitch_1")][0] / 0.2
+    assert abs(out[0.001] - np.exp(-2.0)) < 0.01 * np.exp(-2.0)
+    assert abs(out[0.004] - np.exp(-2.0)) < 0.02 * np.exp(-2.0)

@@ -1,0 +1,21 @@
+"""Constraint types, one per module; each registers itself by class name for stack files.
+
+=======================  =====================================================  ==========
+type                     what it keeps                                          report
+=======================  =====================================================  ==========
+``Contact``              wheels fixed on the ground (equality rows)             eq. 4–7
+``JointPositionLimits``  joint positions in range (velocity-level inequality)   —
+``JointVelocityLimits``  joint velocities in range                              —
+``CoMSupportPolygon``    the CoM's ground projection inside the support hull    §2.5
+=======================  =====================================================  ==========
+
+Any of them can be a hard constraint of a :class:`wbqp.Stack` (held at every level) or sit
+in a priority level (then minimised in least squares: for an inequality, its violation).
+"""
+
+from .base import Constraint
+from .contact import Contact
+from .joint_limits import JointPositionLimits, JointVelocityLimits
+from .support_polygon import CoMSupportPolygon
+
+__all__ = ["CoMSupportPolygon", "Constraint", "Contact", "JointPositionLimits", "JointVelocityLimits"]

@@ -1,0 +1,126 @@
+"""JointPositionLimits and JointVelocityLimits: the joints' ranges at the velocity level.
+
+Position limits (rad), for every selected joint with a finite range (continuous joints
+such as the wheels have none):
+
+    K·(q_min + margin − q) ≤ q̇ ≤ K·(q_max − margin − q)
+
+with the gain K [1/s] (default 20 1/s: a joint slows to a stop within about 1/K = 50 ms
+of its limit). Integrated over a step dt with K·dt ≤ 1, q never crosses a limit.
+
+Velocity limits (rad/s): −s·v_max ≤ q̇ ≤ s·v_max, v_max from the model (the URDF's
+``velocity``) or ``limits`` by joint name, s = ``scale`` ∈ (0, 1].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import InvalidInput, JointNotFound
+from ..terms import finite_float, register
+from .base import Constraint
+
+
+def _joints(robot, joints, key: str = "joints") -> list[str]:
+    names = list(robot.actuated_joint_names if joints is None else joints)
+    for j in names:
+        if j not in robot.actuated_joint_names:
+            exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
+            exc.key = key
+            raise exc
+    return names
+
+
+def _selection(robot, v_idx) -> np.ndarray:
+    S = np.zeros((len(v_idx), robot.nv))
+    S[np.arange(len(v_idx)), v_idx] = 1.0
+    return S
+
+
+@register
+class JointPositionLimits(Constraint):
+    """Position limits of ``joints`` (default every actuated joint with a finite range)."""
+
+    unit = "rad"
+
+    def __init__(self, robot, name: str | None = "joint_limits", *, joints: Sequence[str] | None = None,
+                 margin: float = 0.0, gain: float = 20.0, active: bool = True):
+        super().__init__(robot, name, gain=gain, active=active)
+        names = _joints(robot, joints)
+        lo_all, hi_all = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+        self.joints, self._q, v = [], [], []
+        for j in names:
+            sl = robot.q_index(j)
+            if sl.stop - sl.start != 1:
+                continue  # continuous joint: no range
+            lo, hi = lo_all[sl.start], hi_all[sl.start]
+            if np.isfinite(lo) and np.isfinite(hi) and lo < hi:
+                self.joints.append(j)
+                self._q.append(sl.start)
+                v.append(robot.v_index(j))
+        if joints is not None and len(self.joints) != len(names):
+            free = sorted(set(names) - set(self.joints))
+            raise InvalidInput(f"{self.name}: joints without a finite position range cannot be limited: {free}")
+        self._q = np.array(self._q, dtype=int)
+        self._S = _selection(robot, v)
+        self.margin = finite_float(margin, "margin", low=0.0)
+        self.q_min = lo_all[self._q] + self.margin
+        self.q_max = hi_all[self._q] - self.margin
+        bad = [j for j, a, b in zip(self.joints, self.q_min, self.q_max) if a > b]
+        if bad:
+            raise InvalidInput(f"{self.name}: margin {self.margin} rad is wider than half the range of {bad}")
+
+    def compute_value(self) -> np.ndarray:
+        return self.robot.q[self._q]
+
+    def compute_jacobian(self) -> np.ndarray:
+        return self._S
+
+    def bounds(self):
+        return self.q_min, self.q_max
+
+    def describe(self) -> str:
+        return f"JointPositionLimits({len(self.joints)} joints)"
+
+
+@register
+class JointVelocityLimits(Constraint):
+    """|q̇_j| ≤ scale·v_max,j for ``joints`` (default every actuated joint with a finite positive limit)."""
+
+    unit = "rad/s"
+    has_error = False
+
+    def __init__(self, robot, name: str | None = "velocity_limits", *, joints: Sequence[str] | None = None,
+                 limits: Mapping[str, float] | None = None, scale: float = 1.0, active: bool = True):
+        super().__init__(robot, name, gain=0.0, active=active)
+        names = _joints(robot, joints)
+        limits = dict(limits or {})
+        for j in limits:
+            if j not in names:
+                exc = JointNotFound(j, names, context=f"the joints of {self.name!r}")
+                exc.key = "limits"
+                raise exc
+        self.scale = finite_float(scale, "scale", low=1e-9, high=1.0)
+        self.joints, v, vmax = [], [], []
+        for j in names:
+            i = robot.v_index(j)
+            lim = finite_float(limits[j], "limits", low=1e-9) if j in limits else float(robot.model.velocityLimit[i])
+            if np.isfinite(lim) and lim > 0:
+                self.joints.append(j)
+                v.append(i)
+                vmax.append(lim)
+        self.v_max = np.array(vmax)
+        self._S = _selection(robot, v)
+
+    def compute(self, dt: float, t: float = 0.0) -> None:
+        self.C = self._S
+        self.upper = self.scale * self.v_max
+        self.lower = -self.upper
+
+    def errors(self):
+        return []
+
+    def describe(self) -> str:
+        return f"JointVelocityLimits({len(self.joints)} joints)"

@@ -1,0 +1,251 @@
+"""Stack: terms in strict-priority levels, plus hard constraints.
+
+A stack is an ordered list of levels (level 1 highest), each a list of terms with a weight
+per term, and a list of hard constraints that hold at every level. Priority and weight are
+the stack's business, not the terms'. Every tick :meth:`Stack.assemble` asks each active
+term for its rows and groups them into :class:`wbqp.hqp.Level` objects for the solver.
+
+It prints as a one-liner in the spirit of OpenSoT's "math of tasks"::
+
+    contacts / (pelvis[rx,ry,rz] + com) / posture << joint_limits + velocity_limits
+
+and :meth:`Stack.status` gives a table of each term's level, weight and error with its unit.
+Changes between ticks (add, remove, move, reweight, deactivate a term; targets, gains,
+indices on the terms themselves) take effect at the next tick and rebuild nothing else.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from .errors import InvalidInput
+from .hqp import Level
+from .terms import Term, finite_float, finite_vector
+
+
+def _entry(item):
+    """(term, weight) from a term or a (term, weight) pair."""
+    if isinstance(item, Term):
+        return item, 1.0
+    if isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Term):
+        return item
+    raise InvalidInput(f"a stack level holds tasks or constraints (or (term, weight) pairs), got {item!r}")
+
+
+class Stack:
+    """Strict-priority levels of weighted terms, plus hard constraints.
+
+    ``levels``: one item per level, level 1 first; an item is a term, a (term, weight)
+    pair, or a list of those. ``constraints``: terms held at every level.
+    ``dt`` [s] and ``backend`` are defaults for an :class:`wbqp.IKController` (set by stack files).
+    """
+
+    def __init__(self, levels: Sequence = (), constraints: Iterable[Term] = (), *, name: str = "stack",
+                 dt: float | None = None, backend: str | None = None):
+        self.name = name
+        self.dt = dt
+        self.backend = backend
+        self._levels: list[list[Term]] = []
+        self._weights: dict[str, float | np.ndarray] = {}
+        self._hard: list[Term] = []
+        self._terms: dict[str, Term] = {}
+        for k, level in enumerate(levels):
+            items = level if isinstance(level, list) else [level]
+            self._levels.append([])
+            for item in items:
+                term, w = _entry(item)
+                self.add(term, level=k + 1, weight=w)
+        for c in constraints:
+            self.add_constraint(c)
+
+    # ------------------------------------------------------------------ building and online changes
+    def _register(self, term: Term) -> None:
+        if not isinstance(term, Term):
+            raise InvalidInput(f"expected a task or a constraint, got {term!r}")
+        if term.name in self._terms:
+            raise InvalidInput(f"the stack already has a term named {term.name!r}; names must be unique "
+                               f"(pass name=... when creating the term)")
+        self._terms[term.name] = term
+
+    def add(self, term: Term, level: int | None = None, weight=1.0) -> Term:
+        """Put ``term`` at ``level`` (1-based; ``None`` or ``len(levels) + 1``: a new lowest level)."""
+        n = len(self._levels)
+        level = n + 1 if level is None else level
+        if not isinstance(level, (int, np.integer)) or not 1 <= level <= n + 1:
+            raise InvalidInput(f"level must be an integer in [1, {n + 1}], got {level!r}")
+        self._register(term)
+        if level == n + 1:
+            self._levels.append([])
+        self._levels[level - 1].append(term)
+        try:
+            self.set_weight(term.name, weight)
+        except InvalidInput:
+            self.remove(term.name)
+            raise
+        return term
+
+    def add_constraint(self, term: Term) -> Term:
+        """Make ``term`` a hard constraint (held at every level)."""
+        self._register(term)
+        self._hard.append(term)
+        return term
+
+    def remove(self, name: str) -> Term:
+        """Take a term out of the stack (an emptied level disappears)."""
+        term = self.task(name)
+        del self._terms[name]
+        self._weights.pop(name, None)
+        if term in self._hard:
+            self._hard.remove(term)
+        else:
+            for lvl in self._levels:
+                if term in lvl:
+                    lvl.remove(term)
+            self._levels = [lvl for lvl in self._levels if lvl]
+        return term
+
+    def move(self, name: str, level: int) -> None:
+        """Move a term to another level (1-based; ``len(levels) + 1`` opens a new lowest level)."""
+        weight = self._weights.get(name, 1.0)
+        term = self.remove(name)
+        self.add(term, min(level, len(self._levels) + 1), weight)
+
+    def set_weight(self, name: str, weight) -> None:
+        """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
+        term = self.task(name)
+        if term in self._hard:
+            raise InvalidInput(f"{name!r} is a hard constraint: it has no weight")
+        if np.ndim(weight) == 0:
+            self._weights[name] = finite_float(weight, "weight", low=0.0)
+        else:
+            w = finite_vector(weight, "weight")
+            if (w < 0).any():
+                raise InvalidInput(f"{name}: weights must be non-negative, got {w}")
+            self._weights[name] = w
+
+    def weight(self, name: str):
+        """The term's weight (scalar or per row); None for a hard constraint."""
+        term = self.task(name)
+        return None if term in self._hard else self._weights[name]
+
+    # ------------------------------------------------------------------ queries
+    def task(self, name: str) -> Term:
+        """The term called ``name`` (task or constraint)."""
+        try:
+            return self._terms[name]
+        except (KeyError, TypeError):
+            from .errors import _closest_first
+
+            raise InvalidInput(f"the stack has no term {name!r}; it has (closest first): "
+                               f"{', '.join(_closest_first(str(name), self._terms)) or '<none>'}") from None
+
+    def tasks(self) -> list[Term]:
+        """Every term in a level, in priority order (level 1 first); hard constraints: :meth:`constraints`."""
+        return [t for lvl in self._levels for t in lvl]
+
+    def constraints(self) -> list[Term]:
+        """The hard constraints."""
+        return list(self._hard)
+
+    @property
+    def levels(self) -> list[list[Term]]:
+        """The levels (a copy of the lists; the terms themselves)."""
+        return [list(lvl) for lvl in self._levels]
+
+    def level_of(self, name: str) -> int | None:
+        """1-based level of a term; None for a hard constraint."""
+        term = self.task(name)
+        for k, lvl in enumerate(self._levels):
+            if term in lvl:
+                return k + 1
+        return None
+
+    # ------------------------------------------------------------------ per tick
+    def assemble(self, dt: float, t: float = 0.0) -> tuple[list[Level], Level | None, list[int]]:
+        """Compute every active term and group the rows (robot updated at q beforehand).
+
+        Returns (levels, hard, level_numbers): the hqp levels that have rows, the hard
+        level (or None), and the stack level number of each returned level.
+        """
+        for term in self._terms.values():
+            if term.active:
+                if term.max_gain * dt > 1.0 + 1e-12:
+                    raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
+                                       f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
+                term.compute(dt, t)
+        out, numbers = [], []
+        for k, lvl in enumerate(self._levels):
+            terms = [term for term in lvl if term.active]
+            level = self._level(terms, f"level {k + 1}", weighted=True) if terms else None
+            if level is not None:
+                out.append(level)
+                numbers.append(k + 1)
+        hard_terms = [term for term in self._hard if term.active]
+        hard = self._level(hard_terms, "hard", weighted=False) if hard_terms else None
+        return out, hard, numbers
+
+    def _level(self, terms: list[Term], name: str, weighted: bool) -> Level | None:
+        A, b, C, lo, hi, w_eq, w_in = [], [], [], [], [], [], []
+        for term in terms:
+            w = self._row_weights(term) if weighted else None
+            if term.A is not None and term.A.shape[0]:
+                A.append(term.A)
+                b.append(term.b)
+                w_eq.append(w[: term.A.shape[0]] if w is not None else None)
+            if term.C is not None and term.C.shape[0]:
+                C.append(term.C)
+                lo.append(term.lower)
+                hi.append(term.upper)
+                w_in.append(w[-term.C.shape[0]:] if w is not None else None)
+        if not A and not C:
+            return None
+        weights = np.concatenate(w_eq + w_in) if weighted else None
+        return Level(np.vstack(A) if A else None, np.concatenate(b) if b else None,
+                     np.vstack(C) if C else None, np.concatenate(lo) if lo else None,
+                     np.concatenate(hi) if hi else None, weights=weights, name=name)
+
+    def _row_weights(self, term: Term) -> np.ndarray:
+        m = (term.A.shape[0] if term.A is not None else 0) + (term.C.shape[0] if term.C is not None else 0)
+        w = self._weights.get(term.name, 1.0)
+        w = np.full(m, float(w)) if np.ndim(w) == 0 else w
+        if w.shape != (m,):
+            raise InvalidInput(f"{term.name}: the stack weight has {w.size} values but the term has {m} rows this tick")
+        own = term.row_weights()
+        return w * own if own is not None else w
+
+    # ------------------------------------------------------------------ display
+    def _label(self, term: Term) -> str:
+        w = self._weights.get(term.name, 1.0)
+        s = term.name if term.active else f"~{term.name}"
+        if np.ndim(w) == 0 and w != 1.0:
+            s = f"{w:g}*{s}"
+        elif np.ndim(w) != 0:
+            s = f"w*{s}"
+        return s
+
+    def __repr__(self) -> str:
+        parts = []
+        for lvl in self._levels:
+            labels = [self._label(t) for t in lvl]
+            parts.append(labels[0] if len(labels) == 1 else "(" + " + ".join(labels) + ")")
+        s = " / ".join(parts) or "<no levels>"
+        if self._hard:
+            s += " << " + " + ".join(t.name if t.active else f"~{t.name}" for t in self._hard)
+        return s
+
+    def status(self) -> str:
+        """A table: term, type, level, weight, active, and its errors with units (as of the last tick)."""
+        rows = [("term", "type", "level", "weight", "error")]
+        for term in self.tasks() + self._hard:
+            lvl = self.level_of(term.name)
+            w = self._weights.get(term.name)
+            ws = "hard" if lvl is None else (f"{w:g}" if np.ndim(w) == 0 else f"per-row [{np.min(w):g}..{np.max(w):g}]")
+            errs = "; ".join(f"{lab + ' ' if lab else ''}{val:.3g} {unit}".strip() for lab, val, unit in term.errors())
+            rows.append((term.name if term.active else f"{term.name} (inactive)", term.describe(),
+                         "hard" if lvl is None else str(lvl), ws, errs or "-"))
+        widths = [max(len(r[i]) for r in rows) for i in range(5)]
+        lines = ["  ".join(c.ljust(widths[i]) for i, c in enumerate(r)).rstrip() for r in rows]
+        lines.insert(1, "  ".join("-" * w for w in widths))
+        return "\n".join(lines)

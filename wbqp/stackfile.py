@@ -1,0 +1,193 @@
+"""Stack files: a whole-body IK stack as YAML (schema in ``docs/stack-files.md``).
+
+::
+
+    robot: centauro            # a robot name or path (optional when load_stack gets a robot)
+    dt: 0.001                  # s
+    backend: default           # any wbqp.hqp backend
+    levels:                    # strict priority, level 1 first; each level lists task names
+      - [contacts]
+      - [pelvis, com]
+      - [posture]
+    constraints: [joint_limits]   # hard constraints, held at every level
+    tasks:                     # definitions: type + that type's fields (+ weight)
+      contacts: {type: Contact}
+      ...
+
+Keys follow CartesIO where they fit (``type``, ``distal_link``, ``base_link``, ``weight``,
+``indices``, ``disabled_joints``, ``enabled_joints``), with two deliberate differences:
+gains are ``gain`` in 1/s (CartesIO's ``lambda`` is per control tick, so a file that
+says ``lambda`` is refused with the conversion), and CartesIO's type names ``Cartesian``,
+``Com`` and ``Postural`` are accepted as aliases of ``Frame``, ``CoM`` and ``Posture``.
+Every error names the file, the task and the key, with the valid options; nothing is
+silently ignored (an unknown key, a defined but unused task, a task used twice all fail).
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import _paths
+from .errors import StackFileError, WbqpError, _closest_first
+from .stack import Stack
+from .terms import registered
+
+_TOP_KEYS = ("robot", "dt", "backend", "levels", "constraints", "tasks", "description", "format")
+_STACK_KEYS = ("type", "weight")  # keys of a task definition that belong to the stack
+_ALIASES = {"Cartesian": "Frame", "Com": "CoM", "Postural": "Posture"}
+_INTERNAL = {"self", "robot", "name", "default_disabled"}
+
+
+def _valid(name, options) -> str:
+    return ", ".join(_closest_first(str(name), options)) or "<none>"
+
+
+def resolve_stack_path(path_or_name) -> Path:
+    """A stack file path, or the name of a shipped stack file (``centauro_balance``)."""
+    p = Path(path_or_name)
+    if p.is_file():
+        return p
+    if p.suffix == "" and len(p.parts) == 1:
+        found = _paths.find_stack(p.name)
+        if found is not None:
+            return found
+    raise StackFileError(p, f"no such stack file; stack files found by name: {', '.join(_paths.available_stacks()) or '<none>'}")
+
+
+def parameters(cls) -> dict[str, inspect.Parameter]:
+    """The stack-file fields of a term type: its constructor's parameters after the robot."""
+    sig = inspect.signature(cls.__init__)
+    return {k: p for k, p in sig.parameters.items() if k not in _INTERNAL and p.kind is not p.VAR_KEYWORD}
+
+
+def load_stack(path, robot=None) -> Stack:
+    """Load a stack file (a path, or a shipped stack file's name) for ``robot``.
+
+    ``robot``: a :class:`wbqp.RobotModel`; None loads the file's ``robot``. The returned
+    :class:`wbqp.Stack` carries the file's ``dt`` and ``backend`` as the controller's defaults.
+    """
+    path = resolve_stack_path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise StackFileError(path, f"not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise StackFileError(path, f"a stack file is a mapping with keys {', '.join(_TOP_KEYS)}; got {type(data).__name__}")
+    for key in data:
+        if key not in _TOP_KEYS:
+            raise StackFileError(path, f"unknown key; valid keys (closest first): {_valid(key, _TOP_KEYS)}", key=str(key))
+    robot = _robot(path, data, robot)
+    dt = data.get("dt")
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not np.isfinite(dt) or dt <= 0):
+        raise StackFileError(path, f"dt must be a positive number of seconds, got {dt!r}", key="dt")
+    backend = data.get("backend")
+    if backend is not None:
+        from .hqp import backends
+
+        valid = ["default", *backends()]
+        if backend not in valid:
+            raise StackFileError(path, f"unknown backend {backend!r}; valid (closest first): {_valid(backend, valid)}", key="backend")
+    defs = data.get("tasks")
+    if not isinstance(defs, dict) or not defs:
+        raise StackFileError(path, "'tasks' must be a mapping of task names to definitions (type + fields)", key="tasks")
+    levels = _levels(path, data, defs)
+    hard = _names(path, data.get("constraints", []) or [], defs, "constraints")
+    used = [n for lvl in levels for n in lvl] + hard
+    dupes = sorted({n for n in used if used.count(n) > 1})
+    if dupes:
+        raise StackFileError(path, f"tasks used more than once in levels/constraints: {dupes}", key="levels")
+    unused = [n for n in defs if n not in used]
+    if unused:
+        raise StackFileError(path, f"tasks defined but used in no level and no constraint: {unused}", key="tasks")
+    terms = {n: _term(path, robot, n, defs[n]) for n in used}
+    stack = Stack(name=path.stem, dt=float(dt) if dt is not None else None, backend=backend)
+    for k, lvl in enumerate(levels):
+        for n in lvl:
+            weight = defs[n].get("weight", 1.0)
+            try:
+                stack.add(terms[n], level=k + 1, weight=weight)
+            except WbqpError as exc:
+                raise StackFileError(path, str(exc), task=n, key="weight") from None
+    for n in hard:
+        if "weight" in defs[n]:
+            raise StackFileError(path, "a hard constraint has no weight", task=n, key="weight")
+        stack.add_constraint(terms[n])
+    return stack
+
+
+def _robot(path, data, robot):
+    from .robot import RobotModel, load_robot
+
+    name = data.get("robot")
+    if robot is None:
+        if name is None:
+            raise StackFileError(path, "no robot: give the file a 'robot' key or pass a RobotModel to load_stack", key="robot")
+        try:
+            return load_robot(name if not str(name).endswith((".yaml", ".urdf")) else path.parent / name)
+        except WbqpError as exc:
+            raise StackFileError(path, str(exc), key="robot") from None
+    if not isinstance(robot, RobotModel):
+        raise StackFileError(path, f"robot must be a wbqp.RobotModel, got {type(robot).__name__}")
+    if name is not None and Path(str(name)).stem != robot.name and str(name) != robot.name:
+        raise StackFileError(path, f"the file is for robot {name!r} but was given robot {robot.name!r}", key="robot")
+    return robot
+
+
+def _names(path, items, defs, key: str) -> list[str]:
+    if isinstance(items, str):
+        items = [items]
+    if not isinstance(items, list):
+        raise StackFileError(path, f"{key} must be a list of task names, got {items!r}", key=key)
+    for n in items:
+        if not isinstance(n, str) or n not in defs:
+            raise StackFileError(path, f"{n!r} is not a defined task; defined (closest first): {_valid(n, defs)}", key=key)
+    return list(items)
+
+
+def _levels(path, data, defs) -> list[list[str]]:
+    levels = data.get("levels")
+    if not isinstance(levels, list) or not levels:
+        raise StackFileError(path, "'levels' must be a non-empty list of levels, each a list of task names", key="levels")
+    return [_names(path, lvl, defs, "levels") for lvl in levels]
+
+
+def _term(path, robot, name: str, spec):
+    if not isinstance(spec, dict):
+        raise StackFileError(path, f"a task definition is a mapping with 'type' and fields, got {spec!r}", task=name)
+    types = registered()
+    kind = spec.get("type")
+    if kind is None:
+        raise StackFileError(path, f"missing 'type'; types: {', '.join(types)}", task=name, key="type")
+    kind = _ALIASES.get(kind, kind)
+    if kind not in types:
+        raise StackFileError(path, f"unknown type {spec['type']!r}; types (closest first): {_valid(kind, types)}",
+                             task=name, key="type")
+    cls = types[kind]
+    params = parameters(cls)
+    kwargs = {}
+    for key, value in spec.items():
+        if key in _STACK_KEYS:
+            continue
+        if key == "lambda":
+            raise StackFileError(path, "CartesIO's 'lambda' is a per-tick gain; wbqp uses 'gain' in 1/s "
+                                 "(gain = lambda / dt for the same behaviour at the file's rate)", task=name, key=key)
+        if key not in params:
+            raise StackFileError(path, f"unknown key for a {kind}; valid keys (closest first): "
+                                 f"{_valid(key, [*params, *_STACK_KEYS])}", task=name, key=key)
+        default = params[key].default
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise StackFileError(path, f"{key} must be true or false, got {value!r}", task=name, key=key)
+        kwargs[key] = value
+    missing = [k for k, p in params.items() if p.default is inspect.Parameter.empty and k not in kwargs]
+    if missing:
+        raise StackFileError(path, f"missing required field(s) {missing} for a {kind}", task=name, key=missing[0])
+    try:
+        return cls(robot, name=name, **kwargs)
+    except WbqpError as exc:
+        raise StackFileError(path, str(exc), task=name, key=getattr(exc, "key", None)) from None
+    except (TypeError, ValueError) as exc:  # a field of the wrong type that the constructor could not convert
+        raise StackFileError(path, f"invalid value: {exc}", task=name) from None

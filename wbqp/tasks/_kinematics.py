@@ -1,0 +1,83 @@
+"""Shared kinematics of the frame-type tasks: points and orientations relative to a base frame.
+
+All quantities are at the robot's current configuration (``robot.update(q)`` done).
+"World" Jacobians are pinocchio's LOCAL_WORLD_ALIGNED (see :mod:`wbqp.robot`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+def point_world(robot, fid: int, point_local: np.ndarray):
+    """(p, R, J_v, J_ω): the point ``point_local`` [m, frame axes] of frame ``fid`` in the world.
+
+    p (3,) [m], R (3, 3) the frame's rotation, J_v (3, nv) the point's velocity Jacobian and
+    J_ω (3, nv) the frame's angular-velocity Jacobian, both in world axes.
+    """
+    oMf = robot.data.oMf[fid]
+    J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    R = oMf.rotation
+    Jv, Jw = J[:3], J[3:]
+    if point_local.any():
+        r = R @ point_local
+        Jv = Jv - pin.skew(r) @ Jw  # v_p = v_o + ω × r
+        return oMf.translation + r, R, Jv, Jw
+    return oMf.translation.copy(), R, Jv, Jw
+
+
+def relative(p, R, Jv, Jw, base):
+    """Express a point/frame (p, R, J_v, J_ω in the world) in a base frame.
+
+    ``base`` is None (the world) or (p_b, R_b, J_v,b, J_ω,b). Returns (p_rel, R_rel, J_v,rel,
+    J_ω,rel): the position and rotation in the base frame, and the Jacobians of the relative
+    linear and angular velocity in base axes,
+    J_v,rel = R_bᵀ(J_v − J_v,b + [p − p_b]× J_ω,b), J_ω,rel = R_bᵀ(J_ω − J_ω,b).
+    """
+    if base is None:
+        return p, R, Jv, Jw
+    pb, Rb, Jvb, Jwb = base
+    d = p - pb
+    return Rb.T @ d, Rb.T @ R, Rb.T @ (Jv - Jvb + pin.skew(d) @ Jwb), Rb.T @ (Jw - Jwb)
+
+
+def quaternion(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    qx, qy, qz, qw = pin.Quaternion(R).coeffs()
+    return np.array([qw, qx, qy, qz])
+
+
+def orientation_error(R_des: np.ndarray, R: np.ndarray):
+    """Report eq. 19 with the short-path sign: (e, w_e).
+
+    With ρ = (w, v): e = w·v_des − w_des·v − v_des × v, the vector part of ρ_des ⊗ ρ⁻¹ (the
+    rotation from R to R_des, in the axes R and R_des are expressed in). The sign of ρ is
+    chosen so that w_e = w_des·w + v_des·v ≥ 0 (rotation angle ≤ π), then ‖e‖ = sin(θ/2).
+    """
+    qd, q = quaternion(R_des), quaternion(R)
+    w_e = qd[0] * q[0] + qd[1:] @ q[1:]
+    if w_e < 0.0:
+        q = -q
+        w_e = -w_e
+    e = q[0] * qd[1:] - qd[0] * q[1:] - np.cross(qd[1:], q[1:])
+    return e, w_e
+
+
+def orientation_error_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
+    """The (3, 3) matrix E with ė = −E ω for an angular velocity ω of the frame, E = ½(w_e I + [e]×).
+
+    Derivation: ρ_e = ρ_des ⊗ ρ*, ρ̇ = ½ ω ⊗ ρ, so ρ̇_e = −½ ρ_e ⊗ ω, whose vector part is
+    −½(w_e ω + e × ω). E is invertible while w_e > 0 (angle < π); its smallest singular
+    value is w_e = cos(θ/2).
+    """
+    E = pin.skew(e)
+    E[np.diag_indices(3)] += w_e
+    return 0.5 * E
+
+
+def target_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
+    """The (3, 3) matrix with ė = F ω_des for a target turning at ω_des, F = ½(w_e I − [e]×)."""
+    F = -pin.skew(e)
+    F[np.diag_indices(3)] += w_e
+    return 0.5 * F

@@ -1,0 +1,147 @@
+"""Task: a term with an error e(q) driven to zero at a rate given in 1/s.
+
+A task of dimension m has an error ``e(q) = x_des − x(q)`` (report eq. 18) and a
+Jacobian ``J(q)`` (m, nv) with ``ė = ė_des − J q̇`` along any joint velocity q̇. Its rows
+in the velocity-level problem are
+
+    J[rows, :]·q̇ = v_ff[rows] + K·e[rows]              (report eq. 17 with the sign that converges)
+
+with the gain K in 1/s (scalar or one per selected row) and ``v_ff`` the feed-forward
+(``ė_des``, from :meth:`Task.set_target`'s ``velocity``). When the rows are met,
+``ė = −K e``: the error decays as exp(−K t), whatever the control rate. (The report
+prints q̇ = −J⁺μe with e = x_des − x, which diverges; the plus sign is the convergent law.)
+
+``indices`` selects rows of e; ``disabled_joints`` / ``enabled_joints`` zero columns of J
+(the task then cannot move those joints, e.g. eq. 25). A subclass writes only
+``compute_error`` and ``compute_jacobian`` (and ``set_target``); this base turns them into rows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..terms import Term, column_mask, finite_float, finite_vector, key_error
+
+
+class Task(Term):
+    """Base of every task; see the module docstring for the row law.
+
+    ``dim`` is the full error dimension and ``unit`` the unit of e (for the status table).
+    """
+
+    dim: int = 0
+    unit: str = ""
+
+    def __init__(self, robot, name: str | None = None, *, gain=1.0, indices: Sequence[int] | None = None,
+                 disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
+                 active: bool = True, default_disabled: Sequence[str] = ()):
+        super().__init__(robot, name, active=active)
+        self._default_disabled = tuple(default_disabled)
+        self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension
+        self.error = np.zeros(self.dim)  # this tick's e (full dimension)
+        self.set_indices(indices)
+        self.set_joints(disabled_joints, enabled_joints)
+        self.gain = gain
+
+    # ------------------------------------------------------------------ options (online)
+    def set_indices(self, indices: Sequence[int] | None) -> None:
+        """Select rows of the error (0-based, in the order of the task's error); None = all."""
+        if indices is None:
+            self.indices = np.arange(self.dim)
+        else:
+            try:
+                idx = np.array(list(indices), dtype=int).reshape(-1)
+            except (TypeError, ValueError):
+                raise key_error("indices", f"{self.name}: indices must be a list of integers, got {indices!r}") from None
+            bad = [int(i) for i in idx if not 0 <= i < self.dim]
+            if idx.size == 0 or bad or len(set(idx.tolist())) != idx.size:
+                raise key_error("indices", f"{self.name}: indices must be distinct integers in [0, {self.dim}) "
+                                f"({self.row_labels()}), got {list(indices)}")
+            self.indices = idx
+        self._gain_check()
+
+    def set_joints(self, disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None) -> None:
+        """Zero the columns of ``disabled_joints``, or of every joint not in ``enabled_joints``."""
+        self.disabled_joints = list(disabled_joints or [])
+        self.enabled_joints = None if enabled_joints is None else list(enabled_joints)
+        self._masked = column_mask(self.robot, self.disabled_joints, self.enabled_joints, self._default_disabled)
+
+    @property
+    def gain(self) -> np.ndarray | float:
+        """K [1/s]: a scalar or one value per selected row."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value) -> None:
+        if np.ndim(value) == 0:
+            self._gain = finite_float(value, "gain", low=0.0)
+        else:
+            g = finite_vector(value, "gain")
+            if (g < 0).any():
+                raise key_error("gain", f"{self.name}: gain must be non-negative, got {g}")
+            self._gain = g
+        self._gain_check()
+
+    def _gain_check(self) -> None:
+        g = getattr(self, "_gain", None)
+        if isinstance(g, np.ndarray) and g.shape != self.indices.shape:
+            raise key_error("gain", f"{self.name}: a per-row gain needs {self.indices.size} values (one per selected row), got {g.size}")
+
+    @property
+    def max_gain(self) -> float:
+        return float(np.max(self._gain))
+
+    # ------------------------------------------------------------------ math (subclasses)
+    def compute_error(self) -> np.ndarray:
+        """e(q) = x_des − x(q), full dimension (dim,), at the robot's current configuration."""
+        raise NotImplementedError
+
+    def compute_jacobian(self) -> np.ndarray:
+        """J(q) (dim, nv) with ė = ė_des − J q̇, before row selection and column masks."""
+        raise NotImplementedError
+
+    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
+        """(e, J) in one pass; subclasses that share work between the two override this."""
+        return self.compute_error(), self.compute_jacobian()
+
+    def feedforward(self) -> np.ndarray:
+        """ė_des (dim,): the target's velocity in the error's coordinates (subclasses may map it)."""
+        return self._velocity
+
+    # ------------------------------------------------------------------ rows
+    def compute(self, dt: float, t: float = 0.0) -> None:
+        self._follow(t)
+        e, J = self.evaluate()
+        self.error = e
+        idx = self.indices
+        A = J[idx]  # a copy: the mask below must not touch the task's buffers
+        if self._masked is not None:
+            A[:, self._masked] = 0.0
+        self.A = A
+        self.b = self.feedforward()[idx] + self._gain * e[idx]
+
+    def row_labels(self) -> list[str]:
+        return [str(i) for i in range(self.dim)]
+
+    def errors(self) -> list[tuple[str, float, str]]:
+        return [("", float(np.linalg.norm(self.error[self.indices])), self.unit)]
+
+    def _set_velocity(self, velocity, size: int | None = None) -> np.ndarray:
+        """Validate a feed-forward of the selected rows' size or the full size; return it full-size."""
+        if velocity is None:
+            return np.zeros(self.dim)
+        v = finite_vector(velocity, "velocity")
+        if v.shape[0] == self.dim:
+            return v
+        if v.shape[0] == self.indices.size:
+            full = np.zeros(self.dim)
+            full[self.indices] = v
+            return full
+        raise key_error("velocity", f"{self.name}: velocity must have {self.dim} entries (or {self.indices.size}, one per "
+                        f"selected row), got {v.shape[0]}")
+
+    def describe(self) -> str:
+        sel = "" if self.indices.size == self.dim else f"[{','.join(self.row_labels()[i] for i in self.indices)}]"
+        return f"{type(self).__name__}{sel}"

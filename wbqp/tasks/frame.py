@@ -1,0 +1,197 @@
+"""Frame: position and/or orientation of a point of a link (report eq. 17–19).
+
+Error, with x the pose of the task point in the base frame (the world by default):
+
+* position rows (m): e_p = p_des − p (eq. 18);
+* orientation rows (1, the vector part of a quaternion, ‖e_o‖ = sin(θ/2)):
+  e_o = w·v_des − w_des·v − v_des × v (eq. 19), sign chosen for the short path.
+
+Jacobian: position rows J_v,rel (the point's velocity relative to the base, in base axes);
+orientation rows E·J_ω,rel with E = ½(w_e I + [e_o]×) (see
+:func:`wbqp.tasks._kinematics.orientation_error_rate_map`), so ė = −J q̇ exactly and the
+gain K [1/s] is the decay rate of the quaternion error itself. The feed-forward
+``velocity`` is the target's twist [v (m/s), ω (rad/s)] in base axes; the orientation
+part is mapped into the error's coordinates.
+
+The task point is ``point`` [m] in the distal link's axes; :meth:`Frame.set_point` changes
+it online (the report's contact points, §2.4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import FrameNotFound, InvalidInput
+from ..terms import finite_vector, key_error, register
+from . import _kinematics as kin
+from .base import Task
+
+
+def _frame_id(robot, name: str, key: str) -> int:
+    try:
+        return robot.frame_id(name)
+    except FrameNotFound as exc:
+        exc.key = key
+        raise
+
+
+@register
+class Frame(Task):
+    """Pose of ``distal_link`` (offset by ``point``) in ``base_link`` ("world" or a frame name).
+
+    ``position`` / ``orientation`` choose the parts (position rows x, y, z first, then
+    orientation rows rx, ry, rz); ``indices`` selects among those rows. Until
+    :meth:`set_target` is called, the target is the pose at the first tick (hold).
+    """
+
+    def __init__(self, robot, distal_link: str, name: str | None = None, *, base_link: str = "world",
+                 position: bool = True, orientation: bool = True, point: Sequence[float] = (0.0, 0.0, 0.0),
+                 gain=1.0, indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 enabled_joints: Sequence[str] | None = None, active: bool = True, default_disabled: Sequence[str] = ()):
+        if not (position or orientation):
+            raise key_error("position", f"{name or distal_link}: a Frame task needs position and/or orientation")
+        self.position, self.orientation = bool(position), bool(orientation)
+        self.dim = 3 * (self.position + self.orientation)
+        self.unit = "m" if not self.orientation else ("1" if not self.position else "m | 1")
+        self.distal_link = distal_link
+        self._fid = _frame_id(robot, distal_link, "distal_link")
+        self.base_link = base_link
+        self._bid = None if base_link == "world" else _frame_id(robot, base_link, "base_link")
+        self.point = finite_vector(point, "point", 3)
+        self._twist = np.zeros(6)  # target twist [m/s, rad/s], base axes
+        super().__init__(robot, name or distal_link, gain=gain, indices=indices, disabled_joints=disabled_joints,
+                         enabled_joints=enabled_joints, active=active, default_disabled=default_disabled)
+        self.p_des: np.ndarray | None = None  # m, base axes
+        self.R_des: np.ndarray | None = None
+        self._we = 1.0
+
+    @classmethod
+    def examples(cls, robot):
+        arms = [f for f in ("arm1_7", "arm2_7") if f in robot.frame_names]
+        if not arms:
+            link = robot.frame_names[-1]
+            return [cls(robot, link), cls(robot, link, name="point", point=(0.05, 0.02, 0.1), orientation=False)]
+        return [cls(robot, arms[0]),
+                cls(robot, arms[-1], name="relative", base_link="pelvis", point=(0.05, 0.02, 0.1)),
+                cls(robot, "wheel_1", name="wheel_in_torso", orientation=False, base_link="torso_2", indices=[0, 2]),
+                cls(robot, "torso_2", name="torso_orientation", position=False)]
+
+    # ------------------------------------------------------------------ online changes
+    def set_point(self, point_local: Sequence[float]) -> None:
+        """Move the task point to ``point_local`` [m, distal-link axes] (the target is kept)."""
+        self.point = finite_vector(point_local, "point", 3)
+
+    def set_target(self, value, velocity=None) -> None:
+        """Target pose in the base frame: a pin.SE3, a 4×4 transform, a position (3,) or a rotation (3, 3).
+
+        ``velocity``: the target's twist [v (m/s), ω (rad/s)] in base axes, (6,), or the
+        task's part only ((3,) for a position- or orientation-only task).
+        """
+        p, R = None, None
+        if isinstance(value, pin.SE3):
+            p, R = value.translation, value.rotation
+        else:
+            arr = np.asarray(value, dtype=float) if not isinstance(value, str) else np.array([])
+            if arr.shape == (4, 4):
+                p, R = arr[:3, 3], arr[:3, :3]
+            elif arr.shape == (3,):
+                p = arr
+            elif arr.shape == (3, 3):
+                R = arr
+            else:
+                raise InvalidInput(f"{self.name}: a Frame target is a pin.SE3, a 4x4 transform, a position (3,) "
+                                   f"or a rotation (3, 3), got {value!r}")
+        if p is not None:
+            p = finite_vector(p, "target", 3).copy()
+        if R is not None:
+            R = np.array(R, dtype=float)
+            if not np.isfinite(R).all() or np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+                raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
+        v6 = np.zeros(6)
+        if velocity is not None:
+            v = finite_vector(velocity, "velocity")
+            if v.shape[0] == 6:
+                v6 = v
+            elif v.shape[0] == 3 and self.dim == 3:
+                v6[0:3] = v if self.position else 0.0
+                v6[3:6] = v if not self.position else 0.0
+            else:
+                raise key_error("velocity", f"{self.name}: velocity must be a twist (6,) [m/s, rad/s]"
+                                + (" or (3,)" if self.dim == 3 else "") + f", got {v.shape[0]} entries")
+        if p is not None:
+            self.p_des = p
+        if R is not None:
+            self.R_des = R
+        self._twist = v6
+
+    # ------------------------------------------------------------------ math
+    def _kinematics(self):
+        robot = self.robot
+        p, R, Jv, Jw = kin.point_world(robot, self._fid, self.point)
+        base = None
+        if self._bid is not None:
+            base = kin.point_world(robot, self._bid, np.zeros(3))
+        return kin.relative(p, R, Jv, Jw, base)
+
+    def _state(self):
+        p, R, Jv, Jw = self._kinematics()
+        if self.p_des is None:
+            self.p_des = p.copy()
+        if self.R_des is None:
+            self.R_des = R.copy()
+        return p, R, Jv, Jw
+
+    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
+        p, R, Jv, Jw = self._state()
+        errs, rows = [], []
+        if self.position:
+            errs.append(self.p_des - p)
+            rows.append(Jv)
+        if self.orientation:
+            e, self._we = kin.orientation_error(self.R_des, R)
+            errs.append(e)
+            rows.append(kin.orientation_error_rate_map(e, self._we) @ Jw)
+        if len(rows) == 1:
+            return errs[0], rows[0]
+        return np.concatenate(errs), np.vstack(rows)
+
+    def compute_error(self) -> np.ndarray:
+        return self.evaluate()[0]
+
+    def compute_jacobian(self) -> np.ndarray:
+        return self.evaluate()[1]
+
+    def feedforward(self) -> np.ndarray:
+        parts = []
+        if self.position:
+            parts.append(self._twist[:3])
+        if self.orientation:
+            e = self.error[3:] if self.position else self.error
+            parts.append(kin.target_rate_map(e, self._we) @ self._twist[3:])
+        return np.concatenate(parts) if len(parts) > 1 else parts[0]
+
+    # ------------------------------------------------------------------ display
+    def row_labels(self) -> list[str]:
+        return (["x", "y", "z"] if self.position else []) + (["rx", "ry", "rz"] if self.orientation else [])
+
+    def errors(self) -> list[tuple[str, float, str]]:
+        out = []
+        sel = set(self.indices.tolist())
+        if self.position:
+            rows = [i for i in range(3) if i in sel]
+            if rows:
+                out.append(("position", float(np.linalg.norm(self.error[rows])), "m"))
+        if self.orientation:
+            off = 3 if self.position else 0
+            rows = [i for i in range(off, off + 3) if i in sel]
+            if rows:
+                s = min(1.0, float(np.linalg.norm(self.error[rows])))
+                out.append(("orientation", 2.0 * float(np.arcsin(s)), "rad"))
+        return out
+
+    def describe(self) -> str:
+        base = "" if self.base_link == "world" else f" in {self.base_link}"
+        return f"{super().describe()}({self.distal_link}{base})"

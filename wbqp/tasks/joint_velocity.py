@@ -1,0 +1,53 @@
+"""JointVelocity: joint velocities towards a target (default zero) — regularisation.
+
+Rows q̇_j = v_des,j [rad/s] for the selected joints (default all actuated joints). There is
+no position error (``has_error`` is False): the gain plays no role. At the bottom of a
+stack it picks the least-motion solution among those the higher levels leave.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import JointNotFound
+from ..terms import finite_vector, register
+from .base import Task
+
+
+@register
+class JointVelocity(Task):
+    """q̇_j = v_des,j for ``joints`` (default every actuated joint); ``set_target(v_des)`` [rad/s]."""
+
+    unit = "rad/s"
+    has_error = False
+
+    def __init__(self, robot, name: str | None = "joint_velocity", *, joints: Sequence[str] | None = None,
+                 indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 enabled_joints: Sequence[str] | None = None, active: bool = True):
+        self.joints = list(robot.actuated_joint_names if joints is None else joints)
+        for j in self.joints:
+            if j not in robot.actuated_joint_names:
+                exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
+                exc.key = "joints"
+                raise exc
+        self.dim = len(self.joints)
+        self._S = np.zeros((self.dim, robot.nv))
+        self._S[np.arange(self.dim), [robot.v_index(j) for j in self.joints]] = 1.0
+        self._zero = np.zeros(self.dim)
+        super().__init__(robot, name, gain=0.0, indices=indices, disabled_joints=disabled_joints,
+                         enabled_joints=enabled_joints, active=active)
+
+    def set_target(self, value, velocity=None) -> None:
+        """``value``: the joint velocities [rad/s], (dim,) or one per selected row; ``velocity`` is not used."""
+        self._velocity = self._set_velocity(finite_vector(value, "target"))
+
+    def compute_error(self) -> np.ndarray:
+        return self._zero
+
+    def compute_jacobian(self) -> np.ndarray:
+        return self._S
+
+    def row_labels(self) -> list[str]:
+        return list(self.joints)

@@ -1,0 +1,92 @@
+"""Posture: joint positions towards a reference configuration (the usual lowest level).
+
+e_j = (q_ref ⊖ q)_j [rad] for each selected actuated joint j (the manifold difference, so
+continuous joints such as the wheels wrap), J = the selection of those joints' columns.
+Per-joint weights ``joint_weights`` (dimensionless, default 1) scale the rows on top of the
+stack's weight. At the bottom of a stack it also resolves the joints that no higher task
+sees, e.g. the ankle yaw at the singular posture of eq. 26.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import JointNotFound
+from ..terms import finite_float, finite_vector, key_error, register
+from .base import Task
+
+
+@register
+class Posture(Task):
+    """Actuated joints (default all) towards ``reference`` (default the robot's home configuration)."""
+
+    unit = "rad"
+
+    def __init__(self, robot, name: str | None = "posture", *, joints: Sequence[str] | None = None,
+                 reference=None, joint_weights: Mapping[str, float] | None = None, gain=1.0,
+                 indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 enabled_joints: Sequence[str] | None = None, active: bool = True):
+        self.joints = list(robot.actuated_joint_names if joints is None else joints)
+        valid = set(robot.actuated_joint_names)
+        for j in self.joints:
+            if j not in valid:
+                exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
+                exc.key = "joints"
+                raise exc
+        self.dim = len(self.joints)
+        self._v = np.array([robot.v_index(j) for j in self.joints], dtype=int)
+        self._S = np.zeros((self.dim, robot.nv))
+        self._S[np.arange(self.dim), self._v] = 1.0
+        super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
+                         enabled_joints=enabled_joints, active=active)
+        self.reference = robot.home()
+        if reference is not None:
+            self.set_target(reference)
+        self._weights = np.ones(self.dim)
+        for j, w in (joint_weights or {}).items():
+            if j not in self.joints:
+                exc = JointNotFound(j, self.joints, context=f"the joints of posture task {self.name!r}")
+                exc.key = "joint_weights"
+                raise exc
+            self._weights[self.joints.index(j)] = finite_float(w, "joint_weights", low=0.0)
+
+    def set_target(self, value, velocity=None) -> None:
+        """``value``: a configuration (nq,), or {joint name: angle [rad]}; ``velocity`` [rad/s] per joint (dim,)."""
+        if isinstance(value, Mapping):
+            q = self.reference.copy()
+            for j, a in value.items():
+                if j not in self.joints:
+                    raise JointNotFound(j, self.joints, context=f"the joints of posture task {self.name!r}")
+                sl = self.robot.q_index(j)
+                a = finite_float(a, "reference")
+                q[sl] = (np.cos(a), np.sin(a)) if sl.stop - sl.start == 2 else a
+            self.reference = q
+        else:
+            q = finite_vector(value, "reference")
+            if q.shape[0] != self.robot.nq:
+                raise key_error("reference", f"{self.name}: a posture reference is a configuration ({self.robot.nq},) "
+                                f"or a {{joint: angle}} mapping, got {q.shape[0]} entries")
+            self.reference = q.copy()
+        self._velocity = self._set_velocity(velocity)
+
+    def compute_error(self) -> np.ndarray:
+        d = self.robot.difference(self.robot.q, self.reference)
+        return d[self._v]
+
+    def compute_jacobian(self) -> np.ndarray:
+        return self._S
+
+    def row_weights(self) -> np.ndarray:
+        return self._weights[self.indices]
+
+    def row_labels(self) -> list[str]:
+        return list(self.joints)
+
+    def errors(self):
+        e = self.error[self.indices]
+        return [("rms", float(np.sqrt(np.mean(e**2))) if e.size else 0.0, "rad")]
+
+
+

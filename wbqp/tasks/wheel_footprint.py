@@ -1,0 +1,103 @@
+"""WheelFootprint: the wheel centres' x, y — the support polygon (report eq. 24–25).
+
+e = X_des − X [m], X = (x_1, y_1, …, x_f, y_f) the wheel centres in ``base_link`` axes
+(the world by default; "pelvis" shapes the polygon relative to the body). J is the true
+Jacobian of X; as in eq. 25 the columns of each wheel's steering (ankle-yaw) and driving
+(spin) joints are zeroed by default (``zero_steering_and_spin``), so the footprint is
+shaped by the legs, and steering and driving stay free for the contacts and the ICR
+steering (eq. 27–29). On CENTAURO those columns are zero anyway: the ankle-yaw axis
+passes through the wheel centre, which lies on the spin axis.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import FrameNotFound, InvalidInput
+from ..terms import finite_vector, register
+from . import _kinematics as kin
+from .base import Task
+
+
+def wheel_specs(robot, wheels, key: str = "wheels"):
+    """The WheelSpec of each wheel name or leg number in ``wheels`` (None: all)."""
+    if not robot.wheels:
+        raise InvalidInput(f"robot {robot.name!r} has no wheels in its description")
+    if wheels is None:
+        return list(robot.wheels)
+    if isinstance(wheels, (str, int)):
+        wheels = [wheels]
+    out = []
+    for w in wheels:
+        try:
+            out.append(robot.wheel(w))
+        except FrameNotFound as exc:
+            exc.key = key
+            raise
+    if len({s.wheel for s in out}) != len(out):
+        raise InvalidInput(f"{key}: a wheel is listed twice: {list(wheels)}")
+    return out
+
+
+@register
+class WheelFootprint(Task):
+    """x, y of the wheel centres (rows wheel_i.x, wheel_i.y). Until :meth:`set_target`, hold the first tick's."""
+
+    unit = "m"
+
+    def __init__(self, robot, name: str | None = "wheels", *, wheels: Sequence[str] | None = None,
+                 base_link: str = "world", zero_steering_and_spin: bool = True, gain=1.0,
+                 indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 enabled_joints: Sequence[str] | None = None, active: bool = True):
+        self.wheels = wheel_specs(robot, wheels)
+        self.dim = 2 * len(self.wheels)
+        self._fids = [robot.frame_id(w.wheel) for w in self.wheels]
+        self.base_link = base_link
+        if base_link == "world":
+            self._bid = None
+        else:
+            try:
+                self._bid = robot.frame_id(base_link)
+            except FrameNotFound as exc:
+                exc.key = "base_link"
+                raise
+        default = [j for w in self.wheels for j in (w.steering_joint, w.spin_joint)] if zero_steering_and_spin else []
+        super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
+                         enabled_joints=enabled_joints, active=active, default_disabled=default)
+        self.target: np.ndarray | None = None
+        self._X = np.zeros(self.dim)
+        self._J = np.zeros((self.dim, robot.nv))
+
+    @classmethod
+    def examples(cls, robot):
+        return [cls(robot), cls(robot, name="wheels_in_pelvis", base_link="pelvis", wheels=[1, 2, 4])]
+
+    def set_target(self, value, velocity=None) -> None:
+        """``value``: the centres' x, y [m, base axes], (2f,) or (f, 2); ``velocity`` [m/s], same shapes."""
+        v = np.asarray(value, dtype=float).reshape(-1) if np.ndim(value) == 2 else value
+        self.target = finite_vector(v, "target", self.dim).copy()
+        if velocity is not None and np.ndim(velocity) == 2:
+            velocity = np.asarray(velocity, dtype=float).reshape(-1)
+        self._velocity = self._set_velocity(velocity)
+
+    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
+        base = None if self._bid is None else kin.point_world(self.robot, self._bid, np.zeros(3))
+        zero = np.zeros(3)
+        for i, fid in enumerate(self._fids):
+            p, _, Jv, _ = kin.relative(*kin.point_world(self.robot, fid, zero), base)
+            self._X[2 * i : 2 * i + 2] = p[:2]
+            self._J[2 * i : 2 * i + 2] = Jv[:2]
+        if self.target is None:
+            self.target = self._X.copy()
+        return self.target - self._X, self._J
+
+    def compute_error(self) -> np.ndarray:
+        return self.evaluate()[0].copy()
+
+    def compute_jacobian(self) -> np.ndarray:
+        return self.evaluate()[1].copy()
+
+    def row_labels(self) -> list[str]:
+        return [f"{w.wheel}.{c}" for w in self.wheels for c in "xy"]

@@ -1,0 +1,178 @@
+"""The common base of tasks and constraints: a named term that writes its rows every tick.
+
+A *term* turns the robot's state into rows of the velocity-level problem in the joint
+velocity q̇ ∈ R^nv (pinocchio order, see :mod:`wbqp.robot`):
+
+* equality rows ``A q̇ ≈ b`` (a task, or an equality constraint such as a contact);
+* inequality rows ``lower ≤ C q̇ ≤ upper`` (limits, the support polygon).
+
+A term knows only its math. Where it sits (priority level or hard constraint) and how much
+it weighs belong to the :class:`wbqp.Stack`. Terms bind names to indices when they are
+constructed (raising :class:`wbqp.FrameNotFound` / :class:`wbqp.JointNotFound` with the valid
+names) and own the buffers they write, so a tick allocates nothing large.
+
+Every term type registers itself under its class name (``Frame``, ``Contact`` ...), which is
+the ``type`` of a stack-file entry; :func:`registered` lists them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import ClassVar
+
+import numpy as np
+
+from .errors import InvalidInput, JointNotFound
+
+_REGISTRY: dict[str, type[Term]] = {}
+
+
+def register(cls: type[Term]) -> type[Term]:
+    """Class decorator: make ``cls`` available by its name in stack files."""
+    _REGISTRY[cls.__name__] = cls
+    return cls
+
+
+def registered(kind: str | None = None) -> dict[str, type[Term]]:
+    """The registered term types by name; ``kind`` = "task" or "constraint" filters them."""
+    from . import constraints, tasks  # noqa: F401  (importing them registers every type)
+
+    return {k: c for k, c in sorted(_REGISTRY.items()) if kind is None or c.kind == kind}
+
+
+def key_error(key: str, message: str) -> InvalidInput:
+    """An :class:`InvalidInput` about constructor argument ``key`` (stack files report ``exc.key``)."""
+    exc = InvalidInput(message)
+    exc.key = key
+    return exc
+
+
+def finite_float(value, key: str, *, low: float | None = None, high: float | None = None) -> float:
+    """``value`` as a finite float in [low, high]; the error names ``key``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise key_error(key, f"{key} must be a number, got {value!r}") from None
+    if not np.isfinite(x) or (low is not None and x < low) or (high is not None and x > high):
+        rng = f" in [{low if low is not None else '-inf'}, {high if high is not None else 'inf'}]"
+        raise key_error(key, f"{key} must be a finite number{rng}, got {value!r}")
+    return x
+
+
+def finite_vector(value, key: str, size: int | None = None) -> np.ndarray:
+    """``value`` as a finite 1-D float array (of length ``size`` if given); the error names ``key``."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise key_error(key, f"{key} must be a vector of numbers, got {value!r}") from None
+    arr = arr.reshape(-1) if arr.ndim == 0 and size == 1 else arr
+    if arr.ndim != 1 or (size is not None and arr.shape[0] != size):
+        want = f"({size},)" if size is not None else "1-D"
+        raise key_error(key, f"{key} must have shape {want}, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise key_error(key, f"{key} has non-finite entries at {np.flatnonzero(~np.isfinite(arr)).tolist()}: {arr}")
+    return arr
+
+
+def joint_v_indices(robot, names: Iterable[str], key: str) -> list[int]:
+    """v indices of joints ``names`` (the free-flyer's name gives its 6 columns); errors name ``key``."""
+    if isinstance(names, str):
+        raise key_error(key, f"{key} must be a list of joint names, got the string {names!r}")
+    out: list[int] = []
+    for n in names:
+        try:
+            jid = robot.joint_id(n)
+        except JointNotFound as exc:
+            exc.key = key
+            raise
+        j = robot.model.joints[jid]
+        out.extend(range(j.idx_v, j.idx_v + j.nv))
+    return out
+
+
+class Term:
+    """Base of tasks and constraints (see the module docstring).
+
+    After :meth:`compute`, ``A``/``b`` hold the equality rows (or are None) and
+    ``C``/``lower``/``upper`` the inequality rows (or are None); ``C`` rows are in the
+    units of q̇ (rad/s, m/s) times the row's own scale, documented by each type.
+    """
+
+    kind: ClassVar[str] = "task"
+    #: True when the term has an error e(q) whose Jacobian is checked by finite differences.
+    has_error: ClassVar[bool] = True
+
+    def __init__(self, robot, name: str | None = None, *, active: bool = True):
+        self.robot = robot
+        self.name = str(name) if name is not None else type(self).__name__.lower()
+        if not self.name:
+            raise key_error("name", "a term needs a non-empty name")
+        self.active = bool(active)
+        self.A: np.ndarray | None = None
+        self.b: np.ndarray | None = None
+        self.C: np.ndarray | None = None
+        self.lower: np.ndarray | None = None
+        self.upper: np.ndarray | None = None
+        self._trajectory = None
+
+    @classmethod
+    def examples(cls, robot) -> list[Term]:
+        """Instances covering the type's options, for the contract tests and the docs."""
+        return [cls(robot)]
+
+    # ------------------------------------------------------------------ per tick
+    def compute(self, dt: float, t: float = 0.0) -> None:
+        """Write this tick's rows at the robot's current configuration (``robot.update(q)`` done)."""
+        raise NotImplementedError
+
+    @property
+    def max_gain(self) -> float:
+        """The largest gain of the term [1/s] (0 if it has none); the controller checks gain·dt ≤ 1."""
+        return 0.0
+
+    def row_weights(self) -> np.ndarray | None:
+        """The term's own per-row weights (multiplied by the stack's weight), or None for all 1."""
+        return None
+
+    def errors(self) -> list[tuple[str, float, str]]:
+        """(label, value, unit) of this tick's error, for the status table and the report."""
+        return []
+
+    # ------------------------------------------------------------------ trajectories
+    def set_trajectory(self, fn) -> None:
+        """Follow ``fn(t) -> (value, velocity)`` (t in s): the controller calls it every tick.
+
+        ``value`` and ``velocity`` are what :meth:`set_target` takes; ``None`` stops following.
+        """
+        if fn is not None and not callable(fn):
+            raise InvalidInput(f"{self.name}: set_trajectory needs a callable fn(t) -> (value, velocity), got {fn!r}")
+        self._trajectory = fn
+
+    def _follow(self, t: float) -> None:
+        if self._trajectory is not None:
+            value, velocity = self._trajectory(t)
+            self.set_target(value, velocity)
+
+    def set_target(self, value, velocity=None) -> None:
+        raise InvalidInput(f"{type(self).__name__} {self.name!r} has no target")
+
+    # ------------------------------------------------------------------ display
+    def describe(self) -> str:
+        """A short description for repr and the status table."""
+        return type(self).__name__
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r}{', inactive' if not self.active else ''})"
+
+
+def column_mask(robot, disabled_joints: Sequence[str] | None, enabled_joints: Sequence[str] | None,
+                default_disabled: Sequence[str] = ()) -> np.ndarray | None:
+    """Indices of the q̇ columns a term must leave alone (None when every column is used)."""
+    nv = robot.nv
+    off: set[int] = set(joint_v_indices(robot, default_disabled, "disabled_joints"))
+    if disabled_joints:
+        off |= set(joint_v_indices(robot, disabled_joints, "disabled_joints"))
+    if enabled_joints is not None:
+        on = set(joint_v_indices(robot, enabled_joints, "enabled_joints"))
+        off |= set(range(nv)) - on
+    return np.array(sorted(off), dtype=int) if off else None
