@@ -1,0 +1,229 @@
+"""IKController on CENTAURO: the issue-4 acceptance runs (kinematic integration at 1 kHz)."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import wbqp
+from wbqp.constraints import Contact, JointPositionLimits, JointVelocityLimits
+from wbqp.tasks import CoM, Frame, Pelvis, Posture
+
+
+def _limit_violation(robot, q) -> float:
+    """max over bounded joints of the distance outside [q_min, q_max] [rad] (0 inside)."""
+    lim = JointPositionLimits(robot)
+    qj = q[lim._q]
+    return float(max(0.0, np.max(lim.q_min - qj), np.max(qj - lim.q_max)))
+
+
+def test_com_circle_with_the_balance_stack(robot):
+    """§2.6.2: the CoM on a 12 cm-radius circle at constant height for 10 s, contacts held."""
+    stack = wbqp.load_stack("centauro_balance", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    assert ctrl.dt == 0.001
+    q = robot.home()
+    com0 = robot.com(q)
+    p0 = robot.contact_points(q)
+    radius, period = 0.12, 10.0
+    w = 2 * np.pi / period
+    centre = com0 - [radius, 0.0, 0.0]
+
+    def circle(t):
+        return (centre + radius * np.array([np.cos(w * t), np.sin(w * t), 0.0]),
+                radius * w * np.array([-np.sin(w * t), np.cos(w * t), 0.0]))
+
+    stack.task("com").set_trajectory(circle)
+    errors, contact_move, viol, span = [], 0.0, 0.0, 0.0
+    n = round(period / ctrl.dt)
+    for k in range(n):
+        _, q = ctrl.step(q)
+        errors.append(np.linalg.norm(robot.com(q) - circle((k + 1) * ctrl.dt)[0]))
+        span = max(span, float(np.linalg.norm(robot.com(q) - com0)))
+        contact_move = max(contact_move, float(np.abs(robot.contact_points(q) - p0).max()))
+        viol = max(viol, _limit_violation(robot, q))
+    rms = float(np.sqrt(np.mean(np.square(errors))))
+    logging.getLogger(__name__).info("CoM circle: rms %.3g m, contacts %.3g m", rms, contact_move)
+    assert rms < 1e-3, rms
+    assert contact_move < 1e-3, contact_move
+    assert viol <= 1e-9, viol
+    # the circle was travelled: the CoM reached the far side (2R away) and came back
+    assert span > 2 * radius - 1e-3 and np.linalg.norm(robot.com(q) - com0) < 1e-3
+
+
+def test_pelvis_height_steps_down_to_40_cm_and_back(robot):
+    """§2.6.1: pelvis height steps home → 0.40 m → home, reached, limits respected, contacts held."""
+    stack = wbqp.load_stack("centauro_pelvis", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    q = robot.home()
+    p0 = robot.contact_points(q)
+    home_z = robot.frame_position("pelvis", q)[2]
+    pelvis = stack.task("pelvis")
+    viol, contact_move = 0.0, 0.0
+    for z in (0.55, 0.40, home_z):
+        target = robot.frame_placement("pelvis", robot.home())
+        target.translation[2] = z
+        pelvis.set_target(target)
+        for _ in range(2500):
+            _, q = ctrl.step(q)
+            viol = max(viol, _limit_violation(robot, q))
+            contact_move = max(contact_move, float(np.abs(robot.contact_points(q) - p0).max()))
+        assert abs(robot.frame_position("pelvis", q)[2] - z) < 1e-3, (z, robot.frame_position("pelvis", q))
+    assert viol <= 1e-9 and contact_move < 1e-3, (viol, contact_move)
+
+
+def _low_stack(robot, limits_in_level_1: bool):
+    contacts = Contact(robot)
+    limits = JointPositionLimits(robot)
+    pelvis = Pelvis(robot, indices=[2, 3, 4, 5], gain=10.0)
+    target = robot.frame_placement("pelvis", robot.home())
+    target.translation[2] = 0.40
+    pelvis.set_target(target)
+    if limits_in_level_1:
+        return wbqp.Stack([[contacts, limits], pelvis, Posture(robot, gain=2.0)], [JointVelocityLimits(robot)])
+    return wbqp.Stack([contacts, pelvis, Posture(robot, gain=2.0)], [limits, JointVelocityLimits(robot)])
+
+
+def _run(robot, stack, backend, ticks=2500):
+    ctrl = wbqp.IKController(robot, stack, backend=backend)
+    q = robot.home()
+    p0 = robot.contact_points(q)
+    viol = contact = 0.0
+    for _ in range(ticks):
+        _, q = ctrl.step(q)
+        viol = max(viol, _limit_violation(robot, q))
+        contact = max(contact, float(np.abs(robot.contact_points(q) - p0).max()))
+    return viol, contact
+
+
+def test_pinv_violates_a_joint_limit_that_the_cascade_holds(robot):
+    """Lowering the pelvis straight down to 0.40 m drives the hip pitches into their limits.
+
+    With the limits in level 1 beside the contacts, the cascade holds them; the report's
+    pseudo-inverse formulation cannot express inequalities and drives the joints past them.
+    """
+    viol_default, contact_default = _run(robot, _low_stack(robot, True), "default")
+    viol_pinv, _ = _run(robot, _low_stack(robot, True), "pinv")
+    assert viol_default <= 1e-9 and contact_default < 1e-3
+    assert viol_pinv > 0.05, viol_pinv  # rad past a limit
+
+
+def test_pinv_clips_hard_limits_and_breaks_the_contacts_instead(robot):
+    """As hard constraints, pinv clips q̇ to the limits: the limits hold, the contacts (level 1) slip."""
+    viol_pinv, contact_pinv = _run(robot, _low_stack(robot, False), "pinv")
+    viol_default, contact_default = _run(robot, _low_stack(robot, False), "default")
+    assert viol_pinv <= 1e-9 and contact_pinv > 1e-3, (viol_pinv, contact_pinv)
+    assert viol_default <= 1e-9 and contact_default < 1e-3, (viol_default, contact_default)
+
+
+def _residuals(stack, x):
+    out = {}
+    for t in stack.tasks():
+        r = []
+        if t.A is not None:
+            r.append(t.A @ x - t.b)
+        if t.C is not None:
+            Cx = t.C @ x
+            r.append(np.maximum(t.lower - Cx, 0) + np.maximum(Cx - t.upper, 0))
+        out[t.name] = np.concatenate(r)
+    return out
+
+
+def _priority_stack(robot, with_low: bool):
+    com = CoM(robot, gain=20.0)
+    com.set_target(robot.com(robot.home()) + [0.3, 0.2, -0.1])  # far: saturated by the velocity limits
+    pelvis = Pelvis(robot, indices=[3, 4, 5], gain=20.0)
+    pelvis.set_target(pin.utils.rpyToMatrix(0.1, -0.1, 0.2))
+    levels = [Contact(robot), [com, pelvis]]
+    if with_low:
+        hand = Frame(robot, "arm1_7", orientation=False, gain=20.0)
+        hand.set_target([3.0, 3.0, 3.0])  # unreachable
+        levels.append(hand)
+    levels.append(Posture(robot))
+    return wbqp.Stack(levels, [JointPositionLimits(robot), JointVelocityLimits(robot)])
+
+
+@pytest.mark.parametrize("backend", ["default", "nullspace"])
+def test_strict_priority_with_an_unreachable_low_level_target(robot, backend):
+    q = robot.home()
+    res = {}
+    for with_low in (False, True):
+        stack = _priority_stack(robot, with_low)
+        ctrl = wbqp.IKController(robot, stack, backend=backend)
+        qdot, _ = ctrl.step(q)
+        res[with_low] = _residuals(stack, qdot)
+    assert np.abs(res[True]["com"]).max() > 1e-3  # level 2 is saturated: its optimum is not trivial
+    for name in ("contacts", "com", "pelvis"):
+        assert np.abs(res[True][name] - res[False][name]).max() <= 1e-8, name
+
+
+def test_the_weighted_backend_trades_priority_away(robot):
+    """The same check fails for a weighted (non-strict) solver: the test above can fail."""
+    q = robot.home()
+    res = {}
+    for with_low in (False, True):
+        stack = _priority_stack(robot, with_low)
+        qdot, _ = wbqp.IKController(robot, stack, backend="weighted").step(q)
+        res[with_low] = _residuals(stack, qdot)
+    assert max(np.abs(res[True][n] - res[False][n]).max() for n in ("com", "pelvis")) > 1e-6
+
+
+def test_infeasible_hard_constraints_hold_the_posture(robot, caplog):
+    q = robot.home()
+    q[robot.q_index("knee_pitch_1")] = robot.model.upperPositionLimit[robot.q_index("knee_pitch_1")] + 1.0
+    stack = wbqp.Stack([Posture(robot)], [JointPositionLimits(robot), JointVelocityLimits(robot)])
+    ctrl = wbqp.IKController(robot, stack)
+    with caplog.at_level(logging.WARNING, logger="wbqp.controller"):
+        qdot, q_next = ctrl.step(q)
+    assert np.all(qdot == 0) and np.array_equal(q_next, q)
+    assert "holding the configuration" in caplog.text
+    assert set(ctrl.report().status.values()) == {"failed"}
+    with pytest.raises(wbqp.hqp.InfeasibleHardConstraints):
+        wbqp.IKController(robot, stack, on_failure="raise").step(q)
+
+
+def test_a_gain_too_high_for_dt_is_refused(robot):
+    stack = wbqp.Stack([CoM(robot, gain=2000.0)])
+    with pytest.raises(wbqp.InvalidInput, match=r"gain·dt = 2 > 1"):
+        wbqp.IKController(robot, stack, dt=0.001).step(robot.home())
+    wbqp.IKController(robot, stack, dt=0.0004).step(robot.home())
+
+
+def test_report_has_errors_with_units_costs_and_timings(robot):
+    stack = wbqp.load_stack("centauro_balance", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    with pytest.raises(wbqp.InvalidInput, match="no tick yet"):
+        ctrl.report()
+    stack.task("com").set_target(robot.com(robot.home()) + [0.01, 0.0, 0.0])
+    ctrl.step(robot.home())
+    rep = ctrl.report()
+    assert rep.term("com").errors == [("", pytest.approx(0.01), "m")]
+    assert rep.term("contacts").level == 1 and rep.term("joint_limits").level is None
+    assert set(rep.level_costs) == {1, 2, 3} and rep.timings["total"] > 0
+    text = str(rep)
+    assert "com" in text and "level costs" in text and " m" in text
+
+
+def test_online_changes_between_ticks(robot):
+    stack = wbqp.load_stack("centauro_balance", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    q = robot.home()
+    _, q = ctrl.step(q)
+    contacts = stack.task("contacts")
+    contacts.remove_wheel("wheel_2")
+    _, q = ctrl.step(q)
+    assert contacts.A.shape[0] == 12
+    contacts.add_wheel(2)
+    stack.task("pelvis").set_indices([2, 3, 4, 5])
+    stack.task("com").gain = 5.0
+    stack.set_weight("com", 0.5)
+    stack.add(Frame(robot, "arm1_7", name="hand", orientation=False), level=3)
+    qdot, q = ctrl.step(q)
+    assert contacts.A.shape[0] == 16 and stack.task("pelvis").A.shape[0] == 4
+    assert np.isfinite(qdot).all() and "hand" in str(ctrl.report())
+    stack.task("hand").active = False
+    ctrl.step(q)
+    assert "hand" not in [r.name for r in ctrl.report().terms]

@@ -1,0 +1,83 @@
+"""Stack: levels, weights, hard constraints, repr, status table, online changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wbqp
+from wbqp.constraints import Contact, JointPositionLimits
+from wbqp.tasks import CoM, Pelvis, Posture
+
+
+def _stack(robot):
+    return wbqp.Stack([Contact(robot), [(CoM(robot, indices=[0, 1]), 0.1), Pelvis(robot, indices=[3, 4, 5])], Posture(robot)],
+                      [JointPositionLimits(robot)])
+
+
+def test_repr_reads_like_the_math_of_tasks(robot):
+    assert repr(_stack(robot)) == "contacts / (0.1*com + pelvis) / posture << joint_limits"
+
+
+def test_tasks_in_priority_order_and_levels(robot):
+    stack = _stack(robot)
+    assert [t.name for t in stack.tasks()] == ["contacts", "com", "pelvis", "posture"]
+    assert [t.name for t in stack.constraints()] == ["joint_limits"]
+    assert stack.level_of("pelvis") == 2 and stack.level_of("joint_limits") is None
+    assert stack.weight("com") == 0.1 and stack.weight("joint_limits") is None
+
+
+def test_status_table_has_level_weight_and_units(robot):
+    stack = _stack(robot)
+    robot.update(robot.home())
+    stack.assemble(0.001)
+    table = stack.status()
+    lines = table.splitlines()
+    assert lines[0].split() == ["term", "type", "level", "weight", "error"]
+    com_line = next(line for line in lines if line.startswith("com"))
+    assert "CoM[x,y]" in com_line and " 2 " in com_line and "0.1" in com_line and " m" in com_line
+    assert "rad" in next(line for line in lines if line.startswith("pelvis"))
+
+
+def test_assemble_groups_rows_by_level_with_weights(robot):
+    stack = _stack(robot)
+    robot.update(robot.home())
+    levels, hard, numbers = stack.assemble(0.001)
+    assert numbers == [1, 2, 3]
+    assert levels[0].m_eq == 16 and levels[1].m_eq == 5 and levels[2].m_eq == 39
+    assert np.allclose(levels[1].weights, [0.1, 0.1, 1, 1, 1])
+    assert hard.m_in == 35 and hard.m_eq == 0
+
+
+def test_online_add_remove_move_and_reweight(robot):
+    stack = _stack(robot)
+    stack.move("com", 3)
+    assert repr(stack) == "contacts / pelvis / (posture + 0.1*com) << joint_limits"
+    stack.set_weight("com", [1.0, 2.0])
+    stack.remove("pelvis")
+    assert repr(stack) == "contacts / (posture + w*com) << joint_limits"
+    stack.task("posture").active = False
+    assert "~posture" in repr(stack)
+    robot.update(robot.home())
+    levels, _, numbers = stack.assemble(0.001)
+    assert numbers == [1, 2] and np.allclose(levels[1].weights, [1.0, 2.0])
+
+
+def test_bad_stack_operations_say_what_is_wrong(robot):
+    stack = _stack(robot)
+    with pytest.raises(wbqp.InvalidInput, match="already has a term named 'com'"):
+        stack.add(CoM(robot))
+    with pytest.raises(wbqp.InvalidInput, match=r"level must be an integer in \[1, 4\]"):
+        stack.add(CoM(robot, name="com2"), level=7)
+    with pytest.raises(wbqp.InvalidInput, match="closest first.*com"):
+        stack.task("comm")
+    with pytest.raises(wbqp.InvalidInput, match="weight must be a finite number"):
+        stack.set_weight("com", -1.0)
+    with pytest.raises(wbqp.InvalidInput, match="hard constraint"):
+        stack.set_weight("joint_limits", 1.0)
+    with pytest.raises(wbqp.InvalidInput, match="tasks or constraints"):
+        wbqp.Stack(["com"])
+    stack.set_weight("com", [1.0, 2.0, 3.0])
+    robot.update(robot.home())
+    with pytest.raises(wbqp.InvalidInput, match="3 values but the term has 2 rows"):
+        stack.assemble(0.001)

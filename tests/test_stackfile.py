@@ -1,0 +1,114 @@
+"""Stack files: the shipped ones load; every kind of bad input names the file, task and key."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+import wbqp
+from wbqp import _paths
+
+GOOD = """
+robot: centauro
+dt: 0.002
+backend: nullspace
+levels:
+  - [contacts]
+  - [hand, com]
+  - [posture]
+constraints: [limits]
+tasks:
+  contacts: {type: Contact}
+  hand: {type: Cartesian, distal_link: arm1_7, base_link: pelvis, indices: [0, 1, 2], gain: 5.0, weight: 2.0}
+  com: {type: Com, indices: [0, 1], disabled_joints: [torso_yaw]}
+  posture: {type: Postural, joint_weights: {j_arm1_1: 0.5}}
+  limits: {type: JointPositionLimits, gain: 50.0}
+"""
+
+
+def _write(tmp_path, text, name="stack.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+@pytest.mark.parametrize("name", _paths.available_stacks())
+def test_shipped_stack_files_load_and_step(robot, name):
+    stack = wbqp.load_stack(name, robot)
+    ctrl = wbqp.IKController(robot, stack)
+    qdot, _ = ctrl.step(robot.home())
+    assert qdot.shape == (robot.nv,)
+
+
+def test_a_stack_file_with_cartesio_keys(robot, tmp_path):
+    stack = wbqp.load_stack(_write(tmp_path, GOOD), robot)
+    assert repr(stack) == "contacts / (2*hand + com) / posture << limits"
+    assert stack.dt == 0.002 and stack.backend == "nullspace"
+    hand = stack.task("hand")
+    assert isinstance(hand, wbqp.tasks.Frame) and hand.base_link == "pelvis" and hand.gain == 5.0
+    ctrl = wbqp.IKController(robot, stack)
+    assert ctrl.dt == 0.002 and ctrl.solver.backend.name == "nullspace"
+    assert wbqp.IKController(robot, stack, dt=0.001, backend="default").dt == 0.001
+
+
+def test_robot_from_the_file(tmp_path):
+    stack = wbqp.load_stack(_write(tmp_path, GOOD))
+    assert stack.task("com").robot.name == "centauro"
+
+
+BAD = [
+    # (replace this, with this, expected fragments of the message)
+    ("type: Com,", "type: Comm,", ["task 'com'", "key 'type'", "unknown type 'Comm'", "CoM"]),
+    ("gain: 5.0,", "gian: 5.0,", ["task 'hand'", "key 'gian'", "unknown key", "gain"]),
+    ("distal_link: arm1_7", "distal_link: arm1_77", ["task 'hand'", "key 'distal_link'", "unknown frame 'arm1_77'", "arm1_7"]),
+    ("disabled_joints: [torso_yaw]", "disabled_joints: [torso_yw]", ["task 'com'", "key 'disabled_joints'", "torso_yaw"]),
+    ("indices: [0, 1, 2]", "indices: [0, 1, 7]", ["task 'hand'", "key 'indices'", "[0, 6)"]),
+    ("distal_link: arm1_7, ", "", ["task 'hand'", "key 'distal_link'", "missing required field"]),
+    ("gain: 5.0,", "lambda: 0.1,", ["task 'hand'", "key 'lambda'", "1/s"]),
+    ("joint_weights: {j_arm1_1: 0.5}", "joint_weights: {j_arm1_9: 0.5}", ["task 'posture'", "key 'joint_weights'", "j_arm1_1"]),
+    ("  - [posture]", "  - [posture, ghost]", ["key 'levels'", "'ghost' is not a defined task", "posture"]),
+    ("  - [posture]", "  - [posture, com]", ["key 'levels'", "used more than once", "com"]),
+    ("constraints: [limits]", "constraints: []", ["key 'tasks'", "used in no level", "limits"]),
+    ("dt: 0.002", "dt: -1", ["key 'dt'", "positive number of seconds"]),
+    ("backend: nullspace", "backend: nullspaec", ["key 'backend'", "nullspace"]),
+    ("dt: 0.002", "dt: 0.002\nlevles: []", ["key 'levles'", "levels"]),
+    ("robot: centauro", "robot: centaur", ["key 'robot'", "centauro"]),
+    ("gain: 50.0}", "gain: 50.0, weight: 2.0}", ["task 'limits'", "key 'weight'", "hard constraint"]),
+    ("gain: 50.0}", "gain: [1, 2]}", ["task 'limits'", "key 'gain'", "number"]),
+    ("{type: Contact}", "{type: Contact, normal: [0, 0]}", ["task 'contacts'", "key 'normal'", "shape (3,)"]),
+    ("{type: Contact}", "{type: Contact, active: 1}", ["task 'contacts'", "key 'active'", "true or false"]),
+]
+
+
+@pytest.mark.parametrize("old, new, fragments", BAD, ids=[b[1].strip()[:30] or b[0][:30] for b in BAD])
+def test_bad_stack_files_name_file_task_key_and_options(robot, tmp_path, old, new, fragments):
+    assert old in GOOD
+    path = _write(tmp_path, GOOD.replace(old, new, 1))
+    with pytest.raises(wbqp.StackFileError) as exc:
+        wbqp.load_stack(path, robot if "centaur\n" not in GOOD.replace(old, new, 1) else None)
+    msg = str(exc.value)
+    assert str(path) in msg
+    for f in fragments:
+        assert f in msg, (f, msg)
+
+
+def test_not_yaml_not_a_mapping_and_missing_file(robot, tmp_path):
+    with pytest.raises(wbqp.StackFileError, match="not valid YAML"):
+        wbqp.load_stack(_write(tmp_path, "levels: [\n"), robot)
+    with pytest.raises(wbqp.StackFileError, match="a stack file is a mapping"):
+        wbqp.load_stack(_write(tmp_path, "- 1\n"), robot)
+    with pytest.raises(wbqp.StackFileError, match="centauro_balance"):
+        wbqp.load_stack("no_such_stack", robot)
+
+
+def test_the_file_robot_must_match_the_given_robot(robot, tmp_path):
+    path = _write(tmp_path, GOOD.replace("robot: centauro", "robot: other_robot"))
+    with pytest.raises(wbqp.StackFileError, match="for robot 'other_robot' but was given robot 'centauro'"):
+        wbqp.load_stack(path, robot)
+
+
+def test_a_nan_target_is_refused_at_run_time(robot):
+    stack = wbqp.load_stack("centauro_balance", robot)
+    with pytest.raises(wbqp.InvalidInput, match="non-finite"):
+        stack.task("com").set_target([0.1, float("nan"), 0.7])
