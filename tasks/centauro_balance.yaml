@@ -14,7 +14,7 @@ constraints: [joint_limits, velocity_limits]
 tasks:
   contacts:
     type: Contact          # every wheel's contact point held (eq. 4-7), wheels not spinning
-    gain: 10.0
+    gain: 50.0             # 1/s: corrects the integration drift at saturated joint speeds
   com:
     type: CoM              # eq. 20-21; the target is set at run time (world, m)
     gain: 20.0

@@ -16,8 +16,8 @@ constraints: [joint_limits, velocity_limits, support_polygon]
 
 tasks:
   contacts:
-    type: Contact
-    gain: 10.0
+    type: Contact          # every wheel's contact point held (eq. 4-7), wheels not spinning
+    gain: 50.0             # 1/s: corrects the integration drift at saturated joint speeds
   pelvis:
     type: Pelvis           # rows z, rx, ry, rz (eq. 22-23); x, y are left to the CoM task
     indices: [2, 3, 4, 5]

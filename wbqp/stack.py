@@ -204,7 +204,7 @@ class Stack:
         weights = np.concatenate(w_eq + w_in) if weighted else None
         return Level(np.vstack(A) if A else None, np.concatenate(b) if b else None,
                      np.vstack(C) if C else None, np.concatenate(lo) if lo else None,
-                     np.concatenate(hi) if hi else None, weights=weights, name=name)
+                     np.concatenate(hi) if hi else None, weights=weights, name=name, copy=False)
 
     def _row_weights(self, term: Term) -> np.ndarray:
         m = (term.A.shape[0] if term.A is not None else 0) + (term.C.shape[0] if term.C is not None else 0)

@@ -36,10 +36,11 @@ class NoSolutionFound(WbqpError):
         super().__init__(f"backend {backend!r} found no solution at level {level}" + (f": {detail}" if detail else ""))
 
 
-def _array(value, name: str, level: str, ndim: int) -> np.ndarray | None:
+def _array(value, name: str, level: str, ndim: int, copy: bool = True) -> np.ndarray | None:
     if value is None:
         return None
-    arr = np.array(value, dtype=float, ndmin=ndim)  # a copy: the caller may reuse its buffers
+    # a copy by default: the caller may reuse its buffers
+    arr = np.array(value, dtype=float, ndmin=ndim) if copy else np.asarray(value, dtype=float)
     if arr.ndim != ndim:
         raise InvalidInput(f"level {level!r}: {name} must be {ndim}-D, got shape {arr.shape}")
     if np.isnan(arr).any() or (name in ("A", "b", "C") and not np.isfinite(arr).all()):
@@ -53,17 +54,20 @@ class Level:
 
     A (m_eq, n), b (m_eq,); C (m_in, n), lower/upper (m_in,) with ±inf allowed;
     weights: None (all 1), a scalar, or (m_eq + m_in,) non-negative, equality rows first.
+    ``copy=False`` keeps the given arrays (they are still checked): for callers that build
+    fresh arrays every call, such as :class:`wbqp.Stack`.
     """
 
     __slots__ = ("A", "C", "b", "lower", "n", "name", "upper", "weights")
 
-    def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = ""):
+    def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = "",
+                 copy: bool = True):
         self.name = name
-        self.A = _array(A, "A", name, 2)
-        self.b = _array(b, "b", name, 1)
-        self.C = _array(C, "C", name, 2)
-        self.lower = _array(lower, "lower", name, 1)
-        self.upper = _array(upper, "upper", name, 1)
+        self.A = _array(A, "A", name, 2, copy)
+        self.b = _array(b, "b", name, 1, copy)
+        self.C = _array(C, "C", name, 2, copy)
+        self.lower = _array(lower, "lower", name, 1, copy)
+        self.upper = _array(upper, "upper", name, 1, copy)
         if (self.A is None) != (self.b is None):
             raise InvalidInput(f"level {name!r}: A and b go together (got A {_shape(self.A)}, b {_shape(self.b)})")
         if self.A is not None and self.A.shape[0] != self.b.shape[0]:

@@ -60,7 +60,9 @@ def orientation_error(R_des: np.ndarray, R: np.ndarray):
     if w_e < 0.0:
         q = -q
         w_e = -w_e
-    e = q[0] * qd[1:] - qd[0] * q[1:] - np.cross(qd[1:], q[1:])
+    (_, a1, a2, a3), (_, b1, b2, b3) = qd, q
+    cross = np.array([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1])  # v_des × v
+    e = q[0] * qd[1:] - qd[0] * q[1:] - cross
     return e, w_e
 
 
