@@ -167,3 +167,22 @@ def test_gain_is_a_rate_independent_of_the_control_rate(robot):
         out[dt] = (q - robot.home())[robot.q_index("knee_pitch_1")][0] / 0.2
     assert abs(out[0.001] - np.exp(-2.0)) < 0.01 * np.exp(-2.0)
     assert abs(out[0.004] - np.exp(-2.0)) < 0.02 * np.exp(-2.0)
+
+
+def test_contact_targets_before_the_first_tick_and_online_wheels(robot):
+    c = wbqp.constraints.Contact(robot, wheels=[1, 2])
+    q = robot.home()
+    robot.update(q)
+    pts = robot.contact_points(q)[:2] + [0.0, 0.0, 0.01]  # 1 cm above the ground
+    c.set_target(pts)
+    c.compute(0.001)
+    assert np.allclose(c.error.reshape(-1, 4)[:, :3], [[0, 0, 0.01]] * 2) and np.isfinite(c.b).all()
+    c.add_wheel("wheel_3")
+    c.compute(0.001)
+    assert c.A.shape == (12, robot.nv) and np.allclose(c.contact_points()[:2], pts)
+    c.remove_wheel(1)
+    assert [w.wheel for w in c.wheels] == ["wheel_2", "wheel_3"]
+    with pytest.raises(wbqp.InvalidInput, match="not in contact"):
+        c.remove_wheel(1)
+    with pytest.raises(wbqp.FrameNotFound, match="wheel_4"):
+        c.add_wheel("wheel_5")

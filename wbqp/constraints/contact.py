@@ -59,7 +59,8 @@ class Contact(Task):
         self._fids = [self.robot.frame_id(w.wheel) for w in self.wheels]
         self._spin_q = [self.robot.q_index(w.spin_joint) for w in self.wheels]
         self._spin_v = [self.robot.v_index(w.spin_joint) for w in self.wheels]
-        self._anchors = [old.get(w.wheel) for w in self.wheels]  # (p_ref (3,), θ_ref) or None
+        # per wheel [p_ref (3,) m world, θ_ref rad]; None: taken at the next tick
+        self._anchors = [old.get(w.wheel, [None, None]) for w in self.wheels]
         self._J = np.zeros((self.dim, self.robot.nv))
         self._e = np.zeros(self.dim)
         if hasattr(self, "indices"):  # online: the row set changed
@@ -84,7 +85,7 @@ class Contact(Task):
 
     def reset(self) -> None:
         """Re-anchor every contact where it is at the next tick."""
-        self._anchors = [None] * len(self.wheels)
+        self._anchors = [[None, None] for _ in self.wheels]
 
     def set_normal(self, normal: Sequence[float]) -> None:
         """The ground normal (3,) in the world (normalised here)."""
@@ -102,14 +103,12 @@ class Contact(Task):
         if velocity is not None:
             raise InvalidInput(f"{self.name}: a fixed contact has no feed-forward velocity")
         pts = finite_vector(np.asarray(value, dtype=float).reshape(-1), "target", 3 * len(self.wheels)).reshape(-1, 3)
-        q = self.robot.q
-        for i, p in enumerate(pts):
-            theta = self._anchors[i][1] if self._anchors[i] is not None else self._spin_angle(q, i)
-            self._anchors[i] = (p.copy(), theta)
+        for anchor, p in zip(self._anchors, pts):
+            anchor[0] = p.copy()
 
     def contact_points(self) -> np.ndarray:
         """The anchored contact points (f, 3) [m, world] (NaN for a wheel not anchored yet)."""
-        return np.array([a[0] if a is not None else np.full(3, np.nan) for a in self._anchors]).reshape(-1, 3)
+        return np.array([a[0] if a[0] is not None else np.full(3, np.nan) for a in self._anchors]).reshape(-1, 3)
 
     # ------------------------------------------------------------------ math
     def _spin_angle(self, q, i) -> float:
@@ -121,9 +120,12 @@ class Contact(Task):
         for i, fid in enumerate(self._fids):
             p = robot.data.oMf[fid].translation - r * self.normal
             theta = self._spin_angle(q, i)
-            if self._anchors[i] is None:
-                self._anchors[i] = (p.copy(), theta)
-            p_ref, th_ref = self._anchors[i]
+            anchor = self._anchors[i]
+            if anchor[0] is None:
+                anchor[0] = p.copy()
+            if anchor[1] is None:
+                anchor[1] = theta
+            p_ref, th_ref = anchor
             k = 4 * i
             self._e[k : k + 3] = p_ref - p
             self._e[k + 3] = np.arctan2(np.sin(th_ref - theta), np.cos(th_ref - theta))
