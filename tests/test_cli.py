@@ -23,3 +23,13 @@ def test_unknown_robot_exits_2(capsys):
 def test_console_script_entry_point():
     out = subprocess.run([sys.executable, "-m", "wbqp.cli", "model", "centauro"], capture_output=True, text=True)
     assert out.returncode == 0 and "nv = 45" in out.stdout
+
+
+def test_stack_command_checks_a_stack_file(capsys):
+    from wbqp.cli import main
+
+    assert main(["stack", "centauro_balance"]) == 0
+    out = capsys.readouterr().out
+    assert "contacts / (com + pelvis) / posture << joint_limits + velocity_limits" in out and "level costs" in out
+    assert main(["stack", "no_such_stack"]) == 2
+    assert "centauro_balance" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""The ``wbqp`` command line: ``wbqp model NAME|PATH``."""
+"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``."""
 
 from __future__ import annotations
 
@@ -47,17 +47,35 @@ def _model_summary(target: str) -> str:
     return "\n".join(lines)
 
 
+def _stack_summary(target: str) -> str:
+    """Load a stack file, run one tick at the robot's home configuration, print the stack and its status."""
+    from .controller import IKController
+    from .stackfile import load_stack, resolve_stack_path
+
+    path = resolve_stack_path(target)
+    stack = load_stack(path)
+    robot = stack.tasks()[0].robot
+    ctrl = IKController(robot, stack)
+    ctrl.step(robot.home())
+    return "\n".join([f"stack {stack.name}  ({path})", f"robot {robot.name}, dt = {ctrl.dt:g} s, backend {ctrl.backend}",
+                      repr(stack), "", "after one tick at home:", str(ctrl.report())])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wbqp", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
     sub = parser.add_subparsers(dest="command", required=True)
     p_model = sub.add_parser("model", help="print a summary of a robot model")
     p_model.add_argument("robot", help="robot name (robots/<name>), robot.yaml path or URDF path")
+    p_stack = sub.add_parser("stack", help="check a stack file: load it, run one tick at home, print its status")
+    p_stack.add_argument("stack", help="stack-file name (tasks/<name>.yaml) or path")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
         if args.command == "model":
             print(_model_summary(args.robot))
+        elif args.command == "stack":
+            print(_stack_summary(args.stack))
     except WbqpError as exc:
         print(f"wbqp: error: {exc}", file=sys.stderr)
         return 2
