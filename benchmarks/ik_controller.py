@@ -65,7 +65,7 @@ class Run:
         self.tick.append(time.perf_counter() - t0)
         report = self.ctrl.report()
         self.solve.append(report.timings["solve"])
-        self.failed += any(s != "optimal" for s in report.status.values())
+        self.failed += any(s in ("failed", "not solved") for s in report.status.values())
         qj = self.q[self.limits._q]
         self.viol = max(self.viol, float(np.max(self.limits.q_min - qj)), float(np.max(qj - self.limits.q_max)))
         self.drift = max(self.drift, float(np.abs(self.robot.contact_points(self.q) - self.p0).max()))

@@ -215,14 +215,14 @@ def test_online_changes_between_ticks(robot):
     contacts = stack.task("contacts")
     contacts.remove_wheel("wheel_2")
     _, q = ctrl.step(q)
-    assert contacts.A.shape[0] == 12
+    assert contacts.A.shape[0] == 15
     contacts.add_wheel(2)
     stack.task("pelvis").set_indices([2, 3, 4, 5])
     stack.task("com").gain = 5.0
     stack.set_weight("com", 0.5)
     stack.add(Frame(robot, "arm1_7", name="hand", orientation=False), level=3)
     qdot, q = ctrl.step(q)
-    assert contacts.A.shape[0] == 16 and stack.task("pelvis").A.shape[0] == 4
+    assert contacts.A.shape[0] == 20 and stack.task("pelvis").A.shape[0] == 4
     assert np.isfinite(qdot).all() and "hand" in str(ctrl.report())
     stack.task("hand").active = False
     ctrl.step(q)

@@ -44,7 +44,7 @@ def test_assemble_groups_rows_by_level_with_weights(robot):
     robot.update(robot.home())
     levels, hard, numbers = stack.assemble(0.001)
     assert numbers == [1, 2, 3]
-    assert levels[0].m_eq == 16 and levels[1].m_eq == 5 and levels[2].m_eq == 39
+    assert levels[0].m_eq == 20 and levels[1].m_eq == 5 and levels[2].m_eq == 39
     assert np.allclose(levels[1].weights, [0.1, 0.1, 1, 1, 1])
     assert hard.m_in == 35 and hard.m_eq == 0
 

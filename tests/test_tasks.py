@@ -176,13 +176,61 @@ def test_contact_targets_before_the_first_tick_and_online_wheels(robot):
     pts = robot.contact_points(q)[:2] + [0.0, 0.0, 0.01]  # 1 cm above the ground
     c.set_target(pts)
     c.compute(0.001)
-    assert np.allclose(c.error.reshape(-1, 4)[:, :3], [[0, 0, 0.01]] * 2) and np.isfinite(c.b).all()
+    assert np.allclose(c.error.reshape(-1, 5)[:, :3], [[0, 0, 0.01]] * 2) and np.isfinite(c.b).all()
     c.add_wheel("wheel_3")
     c.compute(0.001)
-    assert c.A.shape == (12, robot.nv) and np.allclose(c.contact_points()[:2], pts)
+    assert c.A.shape == (15, robot.nv) and np.allclose(c.contact_points()[:2], pts)
     c.remove_wheel(1)
     assert [w.wheel for w in c.wheels] == ["wheel_2", "wheel_3"]
     with pytest.raises(wbqp.InvalidInput, match="not in contact"):
         c.remove_wheel(1)
     with pytest.raises(wbqp.FrameNotFound, match="wheel_4"):
         c.add_wheel("wheel_5")
+
+
+def test_fixed_contacts_do_not_slip(robot):
+    """Under the contact rows, the rim point at the ground is still (eq. 6–8: J_c q̇ = 0), whatever the body does."""
+    from wbqp.tasks import Pelvis
+
+    q = robot.home()
+    pelvis = Pelvis(robot, indices=[2, 3, 4], gain=20.0)
+    pelvis.set_target(robot.frame_placement("pelvis", q).rotation @ pin.utils.rpyToMatrix(0.0, 0.3, 0.0))
+    ctrl = wbqp.IKController(robot, wbqp.Stack([wbqp.constraints.Contact(robot, gain=0.0), pelvis]))
+    qdot, _ = ctrl.step(q)
+    assert np.abs(qdot).max() > 0.1  # the body moves
+    for w in robot.wheels:
+        assert np.abs(robot.contact_jacobian(q, w.wheel) @ qdot).max() < 1e-9, w.wheel
+
+
+def test_set_normal_keeps_the_anchored_wheel_centres(robot):
+    q = robot.home()
+    robot.update(q)
+    c = wbqp.constraints.Contact(robot)
+    c.compute(0.001)
+    centres = c.contact_points() + robot.wheel_radius * c.normal
+    c.set_normal([0.0, 0.1, 1.0])
+    assert np.allclose(c.contact_points() + robot.wheel_radius * c.normal, centres)
+
+
+def test_rejected_changes_leave_the_task_usable(robot):
+    robot.update(robot.home())
+    com = wbqp.tasks.CoM(robot, indices=[0, 1], gain=[1.0, 2.0])
+    with pytest.raises(wbqp.InvalidInput, match="per-row gain has 2 values"):
+        com.set_indices([0, 1, 2])
+    com.compute(0.001)
+    assert com.A.shape == (2, robot.nv)
+    contact = wbqp.constraints.Contact(robot, wheels=[1, 2], gain=np.full(10, 5.0))
+    with pytest.raises(wbqp.InvalidInput, match="set a scalar gain first"):
+        contact.remove_wheel(1)
+    assert [w.wheel for w in contact.wheels] == ["wheel_1", "wheel_2"]
+    ori = wbqp.tasks.Frame(robot, "torso_2", position=False)
+    with pytest.raises(wbqp.InvalidInput, match="orientation-only task takes a rotation"):
+        ori.set_target([0.1, 0.2, 0.3])
+    pos = wbqp.tasks.Frame(robot, "torso_2", orientation=False)
+    with pytest.raises(wbqp.InvalidInput, match="position-only task takes a position"):
+        pos.set_target(np.eye(3))
+
+
+def test_status_before_the_first_tick(robot):
+    stack = wbqp.load_stack("centauro_pelvis", robot)
+    assert "support_polygon" in stack.status()

@@ -32,6 +32,7 @@ from .stack import Stack
 from .terms import finite_float
 
 log = logging.getLogger(__name__)
+_FAILED = ("failed", "not solved")  # level statuses of a degraded solve (others describe the backend's metric)
 
 
 @dataclass
@@ -161,7 +162,7 @@ class IKController:
             log.warning("t = %.4f s: %s; holding the configuration (q̇ = 0)", self.t, exc)
             return np.zeros(self.robot.nv), {k: "failed" for k in numbers}, {"error": str(exc)}
         status = dict(zip(numbers, sol.status))
-        if any(s != "optimal" for s in sol.status):
+        if any(s in _FAILED for s in sol.status):
             log.warning("t = %.4f s: level status %s", self.t, status)
         info = dict(sol.info)
         info["costs"] = dict(zip(numbers, sol.costs.tolist()))

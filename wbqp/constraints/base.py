@@ -28,6 +28,7 @@ class Constraint(Term):
         super().__init__(robot, name, active=active)
         self.gain = gain
         self.value = np.zeros(0)
+        self._computed = False
 
     @property
     def gain(self) -> float:
@@ -62,6 +63,7 @@ class Constraint(Term):
         self.C = self.compute_jacobian()
         self.lower = self._gain * (lo - g)
         self.upper = self._gain * (hi - g)
+        self._computed = True
 
     def margins(self) -> np.ndarray:
         """Distance of g to the nearer bound (m,), negative where a bound is violated."""
@@ -69,5 +71,7 @@ class Constraint(Term):
         return np.minimum(self.value - lo, hi - self.value)
 
     def errors(self) -> list[tuple[str, float, str]]:
+        if not self._computed:
+            return []
         m = self.margins()
         return [("min margin", float(m.min()) if m.size else float("inf"), self.unit)]

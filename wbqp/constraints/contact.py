@@ -1,20 +1,26 @@
 """Contact: wheels held on the ground at fixed points (report eq. 4–7).
 
-For each wheel in contact, the contact point p_c = c − r·n (eq. 5: c the wheel centre, r
-the radius, n the ground normal, world) stays where it was anchored, and the wheel does not
-turn, so the rim does not slip (eq. 4: ẋ_c = 0):
+For each wheel in contact, with n the ground normal (unit, world) and r the radius, the
+contact point p_c = c − r·n (eq. 5: c the wheel centre) stays where it was anchored, and
+the wheel does not turn about any axis of the ground plane (it neither rolls nor tilts):
 
-    rows x, y, z:  J_v,c q̇ = K·(p_c,ref − p_c)      [m/s]   (∂p_c/∂q = the centre's J_v: n is fixed)
-    row spin:      q̇_spin = K·(θ_ref − θ)           [rad/s]
+    rows x, y, z:   J_v,c q̇ = K·(p_c,ref − p_c)              [m/s]  (∂p_c/∂q = J_v of the centre: n is fixed)
+    rows ta, tb:    T E J_ω q̇ = K·T·e_o(R_ref, R)            [1/s]
+
+e_o is the quaternion orientation error of the wheel link (eq. 19, see
+:func:`wbqp.tasks._kinematics.orientation_error`), E = ½(w_e I + [e_o]×) its rate map and T
+(2 × 3) an orthonormal basis (t_a, t_b) of the ground plane. Together the rows make the rim
+point at the contact still: its velocity v_c + ω × (−r n) vanishes when v_c = 0 and
+ω ∥ n, so the report's no-slip condition J_c q̇ = 0 (eq. 6–8, with the rim Jacobian
+:meth:`wbqp.RobotModel.contact_jacobian`) holds, the wheel does not roll away from its
+anchor, and the camber stays as it was (eq. 5 assumes zero camber). Turning about n (the
+steering axis at home) is left free: at the ankle-yaw singularity of eq. 26 that joint is
+resolved by lower levels. Rolling contacts for wheeled motion are a separate mode.
 
 K [1/s] is a small feedback (default 10 1/s) so integration drift does not accumulate; with
-K = 0 the rows are eq. 6 exactly. Because the spin is held, the rim point's Jacobian
-J_v,c + r[n]×J_ω (:meth:`wbqp.RobotModel.contact_jacobian`, eq. 8) equals the centre's on
-these motions. The anchors are taken at the first tick after construction, :meth:`reset`,
-or :meth:`add_wheel`; :meth:`set_target` places them explicitly.
-
-Usable as the top level of a stack or as a hard constraint. Wheels are added and removed
-online (:meth:`add_wheel`, :meth:`remove_wheel`); the ground normal is :meth:`set_normal`.
+K = 0 the rows are ẋ_c = 0 exactly (eq. 4). The anchors (p_c,ref, R_ref) are taken at the
+first tick after construction, :meth:`reset` or :meth:`add_wheel`; :meth:`set_target`
+places the points explicitly. Usable as the top level of a stack or as a hard constraint.
 """
 
 from __future__ import annotations
@@ -25,23 +31,36 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInput
+from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_vector, register
 
+ROWS = 5  # per wheel: x, y, z, ta, tb
+
+
+def plane_basis(n: np.ndarray) -> np.ndarray:
+    """(2, 3): an orthonormal basis (t_a, t_b) of the plane ⊥ n; t_a = world x projected when possible."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    ta = a - n * (n @ a)
+    ta /= np.linalg.norm(ta)
+    return np.vstack([ta, np.cross(n, ta)])
+
 
 @register
 class Contact(Task):
-    """Fixed wheel contacts (rows wheel_i.x, .y, .z, .spin per wheel). Default: every wheel."""
+    """Fixed wheel contacts (rows wheel_i.x, .y, .z, .ta, .tb per wheel). Default: every wheel."""
 
     kind = "constraint"
-    unit = "m | rad"
+    unit = "m | 1"
 
     def __init__(self, robot, name: str | None = "contacts", *, wheels: Sequence[str] | None = None,
                  normal: Sequence[float] = (0.0, 0.0, 1.0), gain=10.0, indices: Sequence[int] | None = None,
                  disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
                  active: bool = True):
         self.robot = robot
+        self.wheels: list = []
+        self._anchors: list = []
         self.set_normal(normal)
         self._set_wheels(wheel_specs(robot, wheels))
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
@@ -53,18 +72,20 @@ class Contact(Task):
 
     # ------------------------------------------------------------------ online changes
     def _set_wheels(self, specs) -> None:
-        old = dict(zip((s.wheel for s in getattr(self, "wheels", [])), getattr(self, "_anchors", [])))
+        """Change the wheel set. The row selection resets to all rows; a per-row gain is refused."""
+        if isinstance(getattr(self, "_gain", None), np.ndarray):
+            raise InvalidInput(f"{self.name}: changing the wheels changes the rows; set a scalar gain first "
+                               f"(the per-row gain has {self._gain.size} values)")
+        old = {w.wheel: a for w, a in zip(self.wheels, self._anchors)}
         self.wheels = list(specs)
-        self.dim = 4 * len(self.wheels)
+        self.dim = ROWS * len(self.wheels)
         self._fids = [self.robot.frame_id(w.wheel) for w in self.wheels]
-        self._spin_q = [self.robot.q_index(w.spin_joint) for w in self.wheels]
-        self._spin_v = [self.robot.v_index(w.spin_joint) for w in self.wheels]
-        # per wheel [p_ref (3,) m world, θ_ref rad]; None: taken at the next tick
+        # per wheel [p_ref (3,) m world, R_ref (3, 3)]; None: taken at the next tick
         self._anchors = [old.get(w.wheel, [None, None]) for w in self.wheels]
         self._J = np.zeros((self.dim, self.robot.nv))
         self._e = np.zeros(self.dim)
         if hasattr(self, "indices"):  # online: the row set changed
-            self.set_indices(None)
+            self.indices = np.arange(self.dim)
             self._velocity = np.zeros(self.dim)
             self.error = np.zeros(self.dim)
 
@@ -88,15 +109,28 @@ class Contact(Task):
         self._anchors = [[None, None] for _ in self.wheels]
 
     def set_normal(self, normal: Sequence[float]) -> None:
-        """The ground normal (3,) in the world (normalised here)."""
+        """The ground normal (3,) in the world (normalised here).
+
+        The anchored contact points move with it so that the anchored wheel centres stay put
+        (p_ref ← p_ref + r·(n_old − n_new)).
+        """
         n = finite_vector(normal, "normal", 3)
         norm = float(np.linalg.norm(n))
         if norm < 1e-9:
-            raise InvalidInput(f"normal must be a non-zero 3-vector, got {list(normal)}")
-        self.normal = n / norm
+            exc = InvalidInput(f"normal must be a non-zero 3-vector, got {list(normal)}")
+            exc.key = "normal"
+            raise exc
+        n = n / norm
+        old = getattr(self, "normal", None)
+        if old is not None:
+            for anchor in self._anchors:
+                if anchor[0] is not None:
+                    anchor[0] = anchor[0] + self.robot.wheel_radius * (old - n)
+        self.normal = n
+        self._T = plane_basis(n)
 
     def set_target(self, value, velocity=None) -> None:
-        """``value``: the contact points [m, world], (f, 3) or (3f,), wheels in order; spin angles are kept.
+        """``value``: the contact points [m, world], (f, 3) or (3f,), wheels in order (orientations are kept).
 
         ``velocity`` must be None: a fixed contact does not move (rolling is a separate mode).
         """
@@ -111,27 +145,23 @@ class Contact(Task):
         return np.array([a[0] if a[0] is not None else np.full(3, np.nan) for a in self._anchors]).reshape(-1, 3)
 
     # ------------------------------------------------------------------ math
-    def _spin_angle(self, q, i) -> float:
-        c, s = q[self._spin_q[i]]
-        return float(np.arctan2(s, c))
-
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        robot, q, r = self.robot, self.robot.q, self.robot.wheel_radius
+        robot, r, T = self.robot, self.robot.wheel_radius, self._T
         for i, fid in enumerate(self._fids):
-            p = robot.data.oMf[fid].translation - r * self.normal
-            theta = self._spin_angle(q, i)
+            oMf = robot.data.oMf[fid]
+            p = oMf.translation - r * self.normal
             anchor = self._anchors[i]
             if anchor[0] is None:
                 anchor[0] = p.copy()
             if anchor[1] is None:
-                anchor[1] = theta
-            p_ref, th_ref = anchor
-            k = 4 * i
-            self._e[k : k + 3] = p_ref - p
-            self._e[k + 3] = np.arctan2(np.sin(th_ref - theta), np.cos(th_ref - theta))
+                anchor[1] = oMf.rotation.copy()
+            e_o, w_e = kin.orientation_error(anchor[1], oMf.rotation)
             J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            k = ROWS * i
+            self._e[k : k + 3] = anchor[0] - p
+            self._e[k + 3 : k + 5] = T @ e_o
             self._J[k : k + 3] = J6[:3]
-            self._J[k + 3, self._spin_v[i]] = 1.0
+            self._J[k + 3 : k + 5] = (T @ kin.orientation_error_rate_map(e_o, w_e)) @ J6[3:]
         return self._e.copy(), self._J
 
     def compute_error(self) -> np.ndarray:
@@ -141,14 +171,15 @@ class Contact(Task):
         return self.evaluate()[1].copy()
 
     def row_labels(self) -> list[str]:
-        return [f"{w.wheel}.{c}" for w in self.wheels for c in ("x", "y", "z", "spin")]
+        return [f"{w.wheel}.{c}" for w in self.wheels for c in ("x", "y", "z", "ta", "tb")]
 
     def errors(self) -> list[tuple[str, float, str]]:
         if not self.wheels:
             return []
-        e = self.error.reshape(-1, 4)
+        e = self.error.reshape(-1, ROWS)
+        tilt = float(np.linalg.norm(e[:, 3:], axis=1).max())
         return [("position", float(np.linalg.norm(e[:, :3], axis=1).max()), "m"),
-                ("spin", float(np.abs(e[:, 3]).max()), "rad")]
+                ("tilt", 2.0 * float(np.arcsin(min(1.0, tilt))), "rad")]
 
     def describe(self) -> str:
         return f"Contact({','.join(w.wheel for w in self.wheels)})"

@@ -1,8 +1,9 @@
 """CoMSupportPolygon: static balance as an inequality (report §2.5).
 
 A robot is statically balanced when the ground projection of its CoM lies inside the
-convex support polygon of its contacts [report ref. 44]. With the hull of the wheels'
-contact points (x, y) [m, world] (on flat ground, those of the wheel centres) and, for
+convex support polygon of its contacts [report ref. 44]. The polygon is the hull of the
+wheel centres' (x, y) [m, world], which are the contact points' on flat ground (normal z);
+sloped ground (a tilted ``Contact.normal``) is not modelled here. With that hull and, for
 each counter-clockwise edge e from vertex a_e to b_e, its outward unit normal n_e, the
 value is the signed distance of the CoM's projection c to the edge's line,
 

@@ -49,7 +49,7 @@ class Task(Term):
     def set_indices(self, indices: Sequence[int] | None) -> None:
         """Select rows of the error (0-based, in the order of the task's error); None = all."""
         if indices is None:
-            self.indices = np.arange(self.dim)
+            idx = np.arange(self.dim)
         else:
             try:
                 idx = np.array(list(indices), dtype=int).reshape(-1)
@@ -59,8 +59,11 @@ class Task(Term):
             if idx.size == 0 or bad or len(set(idx.tolist())) != idx.size:
                 raise key_error("indices", f"{self.name}: indices must be distinct integers in [0, {self.dim}) "
                                 f"({self.row_labels()}), got {list(indices)}")
-            self.indices = idx
-        self._gain_check()
+        g = getattr(self, "_gain", None)
+        if isinstance(g, np.ndarray) and g.shape != idx.shape:
+            raise key_error("indices", f"{self.name}: the per-row gain has {g.size} values but {idx.size} rows "
+                            "would be selected; set the gain first")
+        self.indices = idx
 
     def set_joints(self, disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None) -> None:
         """Zero the columns of ``disabled_joints``, or of every joint not in ``enabled_joints``."""

@@ -104,6 +104,10 @@ class Frame(Task):
             else:
                 raise InvalidInput(f"{self.name}: a Frame target is a pin.SE3, a 4x4 transform, a position (3,) "
                                    f"or a rotation (3, 3), got {value!r}")
+        if p is not None and not self.position and R is None:
+            raise InvalidInput(f"{self.name}: an orientation-only task takes a rotation (3, 3), a 4x4 transform or a pin.SE3, not a position")
+        if R is not None and not self.orientation and p is None:
+            raise InvalidInput(f"{self.name}: a position-only task takes a position (3,), a 4x4 transform or a pin.SE3, not a rotation")
         if p is not None:
             p = finite_vector(p, "target", 3).copy()
         if R is not None:
@@ -187,9 +191,11 @@ class Frame(Task):
         if self.orientation:
             off = 3 if self.position else 0
             rows = [i for i in range(off, off + 3) if i in sel]
-            if rows:
+            if len(rows) == 3:
                 s = min(1.0, float(np.linalg.norm(self.error[rows])))
                 out.append(("orientation", 2.0 * float(np.arcsin(s)), "rad"))
+            elif rows:  # some rows only: the quaternion error's selected components, not an angle
+                out.append(("orientation rows", float(np.linalg.norm(self.error[rows])), "1"))
         return out
 
     def describe(self) -> str:

@@ -51,3 +51,6 @@ class JointVelocity(Task):
 
     def row_labels(self) -> list[str]:
         return list(self.joints)
+
+    def errors(self):
+        return []  # no position error; the report gives the rows' residual [rad/s]

@@ -2,8 +2,11 @@
 
 The report writes the pelvis position and orientation Jacobians as selections of the
 floating-base velocity, J_p = [I 0 0], J_q = [0 I 0] (eq. 22–23), with the base velocity
-in world axes. Pinocchio's free-flyer velocity is in the base's own axes, so here the
-same task reads J = [R 0 0; 0 R 0] (world axes) — the identical constraint on the motion.
+in world axes. Pinocchio's free-flyer velocity is in the base's own axes (R the base
+rotation), so here the position rows read [R 0 0] and the orientation rows E·[0 R 0], with
+E = ½(w_e I + [e_o]×) the rate map of the quaternion error (½R at zero error): the same
+constraints on the motion, scaled so that the gain is the decay rate of the error itself
+(this scaling matters only when the rows are weighted against others in one level).
 This is a :class:`~wbqp.tasks.frame.Frame` task on the root link: errors, units, targets and
 feed-forwards are those of Frame (position m; orientation the quaternion vector part, eq. 19).
 """
