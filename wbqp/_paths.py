@@ -15,12 +15,16 @@ from pathlib import Path
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+def _search_dirs(env: str, project: str, installed: str) -> list[Path]:
+    """The directories of ``$env``, then the project's folder, then the installed copy (existing only)."""
+    dirs = [Path(p) for p in os.environ.get(env, "").split(os.pathsep) if p]
+    dirs += [_PACKAGE_DIR.parent / project, _PACKAGE_DIR / installed]
+    return [d for d in dirs if d.is_dir()]
+
+
 def robots_dirs() -> list[Path]:
     """Directories searched for ``<name>/robot.yaml``, in priority order."""
-    dirs = [Path(p) for p in os.environ.get("WBQP_ROBOTS_PATH", "").split(os.pathsep) if p]
-    dirs.append(_PACKAGE_DIR.parent / "robots")
-    dirs.append(_PACKAGE_DIR / "_robots")
-    return [d for d in dirs if d.is_dir()]
+    return _search_dirs("WBQP_ROBOTS_PATH", "robots", "_robots")
 
 
 def available_robots() -> list[str]:
@@ -44,10 +48,7 @@ def find_robot(name: str) -> Path | None:
 
 def stacks_dirs() -> list[Path]:
     """Directories searched for ``<name>.yaml`` stack files, in priority order."""
-    dirs = [Path(p) for p in os.environ.get("WBQP_STACKS_PATH", "").split(os.pathsep) if p]
-    dirs.append(_PACKAGE_DIR.parent / "tasks")
-    dirs.append(_PACKAGE_DIR / "_stacks")
-    return [d for d in dirs if d.is_dir()]
+    return _search_dirs("WBQP_STACKS_PATH", "tasks", "_stacks")
 
 
 def available_stacks() -> list[str]:
