@@ -12,6 +12,8 @@ import wbqp
 from wbqp.constraints import Contact, JointPositionLimits, JointVelocityLimits
 from wbqp.tasks import CoM, Frame, Pelvis, Posture
 
+log = logging.getLogger(__name__)
+
 
 def _limit_violation(robot, q) -> float:
     """max over bounded joints of the distance outside [q_min, q_max] [rad] (0 inside)."""
@@ -46,7 +48,8 @@ def test_com_circle_with_the_balance_stack(robot):
         contact_move = max(contact_move, float(np.abs(robot.contact_points(q) - p0).max()))
         viol = max(viol, _limit_violation(robot, q))
     rms = float(np.sqrt(np.mean(np.square(errors))))
-    logging.getLogger(__name__).info("CoM circle: rms %.3g m, contacts %.3g m", rms, contact_move)
+    log.info("CoM circle: rms %.3g m, max %.3g m, contacts moved %.3g m, limit violation %.3g rad",
+             rms, max(errors), contact_move, viol)
     assert rms < 1e-3, rms
     assert contact_move < 1e-3, contact_move
     assert viol <= 1e-9, viol
@@ -71,7 +74,9 @@ def test_pelvis_height_steps_down_to_40_cm_and_back(robot):
             _, q = ctrl.step(q)
             viol = max(viol, _limit_violation(robot, q))
             contact_move = max(contact_move, float(np.abs(robot.contact_points(q) - p0).max()))
+        log.info("pelvis step to %.5f m: reached %.6f m", z, robot.frame_position("pelvis", q)[2])
         assert abs(robot.frame_position("pelvis", q)[2] - z) < 1e-3, (z, robot.frame_position("pelvis", q))
+    log.info("pelvis steps: contacts moved %.3g m, limit violation %.3g rad", contact_move, viol)
     assert viol <= 1e-9 and contact_move < 1e-3, (viol, contact_move)
 
 
@@ -106,7 +111,9 @@ def test_pinv_violates_a_joint_limit_that_the_cascade_holds(robot):
     pseudo-inverse formulation cannot express inequalities and drives the joints past them.
     """
     viol_default, contact_default = _run(robot, _low_stack(robot, True), "default")
-    viol_pinv, _ = _run(robot, _low_stack(robot, True), "pinv")
+    viol_pinv, contact_pinv = _run(robot, _low_stack(robot, True), "pinv")
+    log.info("limits in level 1: default violation %.3g rad, contacts %.3g m; pinv violation %.3g rad, contacts %.3g m",
+             viol_default, contact_default, viol_pinv, contact_pinv)
     assert viol_default <= 1e-9 and contact_default < 1e-3
     assert viol_pinv > 0.05, viol_pinv  # rad past a limit
 
@@ -115,6 +122,8 @@ def test_pinv_clips_hard_limits_and_breaks_the_contacts_instead(robot):
     """As hard constraints, pinv clips q̇ to the limits: the limits hold, the contacts (level 1) slip."""
     viol_pinv, contact_pinv = _run(robot, _low_stack(robot, False), "pinv")
     viol_default, contact_default = _run(robot, _low_stack(robot, False), "default")
+    log.info("limits hard: default violation %.3g rad, contacts %.3g m; pinv violation %.3g rad, contacts %.3g m",
+             viol_default, contact_default, viol_pinv, contact_pinv)
     assert viol_pinv <= 1e-9 and contact_pinv > 1e-3, (viol_pinv, contact_pinv)
     assert viol_default <= 1e-9 and contact_default < 1e-3, (viol_default, contact_default)
 
@@ -156,8 +165,10 @@ def test_strict_priority_with_an_unreachable_low_level_target(robot, backend):
         qdot, _ = ctrl.step(q)
         res[with_low] = _residuals(stack, qdot)
     assert np.abs(res[True]["com"]).max() > 1e-3  # level 2 is saturated: its optimum is not trivial
-    for name in ("contacts", "com", "pelvis"):
-        assert np.abs(res[True][name] - res[False][name]).max() <= 1e-8, name
+    diff = {n: float(np.abs(res[True][n] - res[False][n]).max()) for n in ("contacts", "com", "pelvis")}
+    log.info("strict priority (%s): residual change per higher term %s", backend, diff)
+    for name, d in diff.items():
+        assert d <= 1e-8, name
 
 
 def test_the_weighted_backend_trades_priority_away(robot):
@@ -227,3 +238,17 @@ def test_online_changes_between_ticks(robot):
     stack.task("hand").active = False
     ctrl.step(q)
     assert "hand" not in [r.name for r in ctrl.report().terms]
+
+
+def test_auto_backend_skips_daqp_for_a_while_after_it_fails(robot):
+    """With the hip pitches driven into their limits DAQP's native mode fails (exit flag 3, x = 0);
+    the default backend then answers by the nullspace cascade and skips DAQP for the next ticks."""
+    from wbqp.hqp.backends.auto import SKIP_AFTER_DAQP_FAILURE
+
+    stack = _low_stack(robot, False)
+    ctrl = wbqp.IKController(robot, stack)
+    qdot, q = ctrl.step(robot.home())
+    assert ctrl.report().info["path"] == "nullspace" and np.abs(qdot).max() > 0.1
+    assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE
+    ctrl.step(q)
+    assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE - 1

@@ -11,7 +11,10 @@
    :mod:`.nullspace` cascade with QPs.
 
 Every path is exact in the documented metric; the choice is made per call, from the data.
-``info["path"]`` says which one answered.
+``info["path"]`` says which one answered. When DAQP fails or is rejected, the next
+``SKIP_AFTER_DAQP_FAILURE`` calls (50) go straight to step 3: a controller's hierarchies
+change little from tick to tick, and on CENTAURO with joints on their limits DAQP failed
+on every tick, costing ~0.7 ms each time (``benchmarks/ik_controller.py``).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from .daqp_native import DaqpBackend, exact_metric
 from .nullspace import NullspaceBackend
 
 HARD_CHECK = 1e-9
+SKIP_AFTER_DAQP_FAILURE = 50
 
 
 class AutoBackend(Backend):
@@ -30,13 +34,16 @@ class AutoBackend(Backend):
     def __init__(self, **options):
         self.nullspace = NullspaceBackend(**options)
         self.daqp = DaqpBackend()
+        self._skip_daqp = 0
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         out = self.nullspace.solve(levels, hard, n, fast_only=True)
         if out is not None:
             out[2]["path"] = "least-squares"
             return out
-        if exact_metric(levels):
+        if self._skip_daqp > 0:
+            self._skip_daqp -= 1
+        elif exact_metric(levels):
             try:
                 x, status, info = self.daqp.solve(levels, hard, n)
                 if hard_violation(hard, x) <= HARD_CHECK:
@@ -44,6 +51,7 @@ class AutoBackend(Backend):
                     return x, status, info
             except NoSolutionFound:
                 pass
+            self._skip_daqp = SKIP_AFTER_DAQP_FAILURE
         x, status, info = self.nullspace.solve(levels, hard, n)
         info["path"] = "nullspace"
         return x, status, info
