@@ -252,3 +252,21 @@ def test_auto_backend_skips_daqp_for_a_while_after_it_fails(robot):
     assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE
     ctrl.step(q)
     assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE - 1
+
+
+def test_contacts_as_hard_constraints(robot):
+    pelvis = Pelvis(robot, indices=[2, 3, 4, 5], gain=10.0)
+    target = robot.frame_placement("pelvis", robot.home())
+    target.translation[2] = 0.6
+    pelvis.set_target(target)
+    contacts = Contact(robot)
+    stack = wbqp.Stack([pelvis, Posture(robot)], [contacts, JointPositionLimits(robot)])
+    assert repr(stack) == "pelvis / posture << contacts + joint_limits"
+    ctrl = wbqp.IKController(robot, stack)
+    q = robot.home()
+    p0 = robot.contact_points(q)
+    for _ in range(300):
+        qdot, q = ctrl.step(q)
+        assert np.abs(contacts.A @ qdot - contacts.b).max() < 1e-9
+    assert np.abs(robot.contact_points(q) - p0).max() < 1e-4
+    assert robot.frame_position("pelvis", q)[2] < 0.65
