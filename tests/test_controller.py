@@ -270,3 +270,23 @@ def test_contacts_as_hard_constraints(robot):
         assert np.abs(contacts.A @ qdot - contacts.b).max() < 1e-9
     assert np.abs(robot.contact_points(q) - p0).max() < 1e-4
     assert robot.frame_position("pelvis", q)[2] < 0.65
+
+
+def test_a_bad_configuration_is_refused_and_changes_nothing(robot):
+    ctrl = wbqp.IKController(robot, wbqp.Stack([Posture(robot)]))
+    ctrl.step(robot.home())
+    q = robot.home()
+    q[10] = np.nan
+    with pytest.raises(wbqp.InvalidInput):
+        ctrl.step(q)
+    with pytest.raises(wbqp.InvalidInput):
+        ctrl.step(q[:-1])
+    assert ctrl.t == 0.0
+    ctrl.step(robot.home())
+    assert ctrl.t == pytest.approx(0.001)
+
+
+def test_hard_constraints_only(robot):
+    stack = wbqp.Stack([], [JointVelocityLimits(robot)])
+    qdot, _ = wbqp.IKController(robot, stack).step(robot.home())
+    assert np.all(qdot == 0)

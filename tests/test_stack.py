@@ -77,7 +77,39 @@ def test_bad_stack_operations_say_what_is_wrong(robot):
         stack.set_weight("joint_limits", 1.0)
     with pytest.raises(wbqp.InvalidInput, match="tasks or constraints"):
         wbqp.Stack(["com"])
-    stack.set_weight("com", [1.0, 2.0, 3.0])
+    with pytest.raises(wbqp.InvalidInput, match="per-row weight needs 2 values"):
+        stack.set_weight("com", [1.0, 2.0, 3.0])
+    stack.set_weight("com", [1.0, 2.0])
+    stack.task("com").set_indices([0])  # the rows change after the weight was set: caught at the tick
     robot.update(robot.home())
-    with pytest.raises(wbqp.InvalidInput, match="3 values but the term has 2 rows"):
+    with pytest.raises(wbqp.InvalidInput, match="2 values but the term has 1 rows"):
         stack.assemble(0.001)
+    with pytest.raises(wbqp.InvalidInput, match="level 2 is empty"):
+        wbqp.Stack([CoM(robot), []])
+    with pytest.raises(AttributeError):
+        stack.task("com").name = "renamed"  # names are fixed: the stack keys on them
+
+
+def test_move_counts_levels_as_they_are_now(robot):
+    from wbqp.tasks import JointVelocity
+
+    stack = wbqp.Stack([CoM(robot), Posture(robot), JointVelocity(robot)])
+    stack.move("com", 2)
+    assert repr(stack) == "(posture + com) / joint_velocity"
+    with pytest.raises(wbqp.InvalidInput, match=r"level must be an integer in \[1, 3\]"):
+        stack.move("com", 0)
+    assert repr(stack) == "(posture + com) / joint_velocity"
+    stack.move("com", 3)
+    assert repr(stack) == "posture / joint_velocity / com"
+
+
+def test_a_term_belongs_to_one_stack_and_one_robot(robot):
+    com = CoM(robot)
+    stack = wbqp.Stack([com])
+    with pytest.raises(wbqp.InvalidInput, match="already in stack"):
+        wbqp.Stack([com])
+    other = wbqp.load_robot("centauro")
+    with pytest.raises(wbqp.InvalidInput, match="another RobotModel"):
+        stack.add(Posture(other))
+    stack.remove("com")
+    assert repr(wbqp.Stack(com, constraints=JointPositionLimits(robot))) == "com << joint_limits"

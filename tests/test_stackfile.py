@@ -78,6 +78,12 @@ BAD = [
     ("gain: 50.0}", "gain: [1, 2]}", ["task 'limits'", "key 'gain'", "number"]),
     ("{type: Contact}", "{type: Contact, normal: [0, 0]}", ["task 'contacts'", "key 'normal'", "shape (3,)"]),
     ("{type: Contact}", "{type: Contact, active: 1}", ["task 'contacts'", "key 'active'", "true or false"]),
+    ("gain: 5.0,", "gain: 5.0, gain: 6.0,", ["not valid YAML", "duplicate key 'gain'", "line"]),
+    ("type: Com,", "type: [CoM],", ["task 'com'", "key 'type'", "type must be a type name"]),
+    ("joint_weights: {j_arm1_1: 0.5}", "joint_weights: [0.5]", ["task 'posture'", "key 'joint_weights'", "mapping"]),
+    ("indices: [0, 1, 2]", "indices: [0.5, 1, 2]", ["task 'hand'", "key 'indices'", "list of integers"]),
+    ("weight: 2.0}", "weight: [1.0, 2.0]}", ["task 'hand'", "key 'weight'", "needs 3 values"]),
+    ("  - [posture]", "  - [posture]\n  - []", ["key 'levels'", "level 4 is empty"]),
 ]
 
 
@@ -112,3 +118,9 @@ def test_a_nan_target_is_refused_at_run_time(robot):
     stack = wbqp.load_stack("centauro_balance", robot)
     with pytest.raises(wbqp.InvalidInput, match="non-finite"):
         stack.task("com").set_target([0.1, float("nan"), 0.7])
+
+
+def test_a_robot_given_by_its_path_matches_the_robot(robot, tmp_path):
+    text = GOOD.replace("robot: centauro", f"robot: {robot.source}")
+    stack = wbqp.load_stack(_write(tmp_path, text), robot)
+    assert stack.robot is robot

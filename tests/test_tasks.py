@@ -234,3 +234,31 @@ def test_rejected_changes_leave_the_task_usable(robot):
 def test_status_before_the_first_tick(robot):
     stack = wbqp.load_stack("centauro_pelvis", robot)
     assert "support_polygon" in stack.status()
+
+
+@pytest.mark.parametrize("angle", [1.0, 3.0, np.pi - 1e-6])
+def test_orientation_command_is_bounded_near_a_half_turn(robot, angle):
+    """ω = 2K·sin(θ/2) ≤ 2K: a target nearly half a turn away does not ask for a huge turn rate."""
+    gain = 10.0
+    pelvis = wbqp.tasks.Pelvis(robot, indices=[3, 4, 5], gain=gain)
+    pelvis.set_target(pin.utils.rpyToMatrix(0.0, 0.0, angle))
+    ctrl = wbqp.IKController(robot, wbqp.Stack([pelvis, wbqp.tasks.Posture(robot)]))
+    qdot, _ = ctrl.step(robot.home())
+    omega = robot.frame_jacobian("pelvis", robot.home())[3:] @ qdot
+    assert np.allclose(omega, [0.0, 0.0, 2 * gain * np.sin(angle / 2)], atol=1e-6)
+
+
+def test_trajectory_and_targets_are_checked(robot):
+    robot.update(robot.home())
+    com = wbqp.tasks.CoM(robot)
+    com.set_trajectory(lambda t: [0.1, 0.0, 0.8])
+    with pytest.raises(wbqp.InvalidInput, match=r"must return \(value, velocity\)"):
+        com.compute(0.001, 0.0)
+    with pytest.raises(wbqp.InvalidInput, match="has no target"):
+        wbqp.constraints.JointPositionLimits(robot).set_trajectory(lambda t: (0, None))
+    with pytest.raises(wbqp.InvalidInput, match=r"wheels: target must have shape \(4, 2\) or \(8,\)"):
+        wbqp.tasks.WheelFootprint(robot).set_target(np.zeros((2, 4)))
+    with pytest.raises(wbqp.InvalidInput, match="arm1_7: target must be an array of numbers"):
+        wbqp.tasks.Frame(robot, "arm1_7").set_target([1, "a", 3])
+    with pytest.raises(wbqp.InvalidInput, match="gain must be > 0"):
+        wbqp.constraints.CoMSupportPolygon(robot, gain=0.0)

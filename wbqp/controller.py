@@ -100,9 +100,8 @@ class IKController:
                  on_failure: str = "partial", **backend_options):
         if not isinstance(stack, Stack):
             raise InvalidInput(f"stack must be a wbqp.Stack, got {type(stack).__name__}")
-        for term in stack.tasks() + stack.constraints():
-            if term.robot is not robot:
-                raise InvalidInput(f"term {term.name!r} was built for another RobotModel than the controller's")
+        if stack.robot is not None and stack.robot is not robot:
+            raise InvalidInput("the stack's terms were built for another RobotModel than the controller's")
         if on_failure not in ("partial", "raise"):
             raise InvalidInput(f"on_failure must be 'partial' or 'raise', not {on_failure!r}")
         self.robot = robot
@@ -122,11 +121,11 @@ class IKController:
         Returns (q̇ (nv,) [rad/s, m/s; base twist in base axes], q_next = q ⊕ q̇·dt (nq,)).
         """
         t0 = time.perf_counter()
-        if t is None:
-            self.t = self.t + self.dt if self._ticked else 0.0
-        else:
-            self.t = finite_float(t, "t")
-        self.robot.update(q)
+        if self.stack.robot is not None and self.stack.robot is not self.robot:
+            raise InvalidInput("a term added to the stack was built for another RobotModel than the controller's")
+        t_next = (self.t + self.dt if self._ticked else 0.0) if t is None else finite_float(t, "t")
+        self.robot.update(q)  # validates q (shape, finite) before anything changes
+        self.t = t_next
         t1 = time.perf_counter()
         levels, hard, numbers = self.stack.assemble(self.dt, self.t)
         t2 = time.perf_counter()
@@ -149,13 +148,13 @@ class IKController:
     def _solve(self, levels, hard, numbers):
         if hard is None and not levels:
             return np.zeros(self.robot.nv), {}, {}
-        if not levels:  # hard rows only: they still need a solve
+        solve_levels = levels
+        if not levels:  # hard rows only: they still need a solve (min-norm x within them)
             from .hqp import Level
 
-            levels = [Level(A=np.zeros((1, self.robot.nv)), b=np.zeros(1), name="empty")]
-            numbers = [0]
+            solve_levels = [Level(A=np.zeros((1, self.robot.nv)), b=np.zeros(1), name="empty")]
         try:
-            sol = self.solver.solve(levels, hard)
+            sol = self.solver.solve(solve_levels, hard)
         except (InfeasibleHardConstraints, NoSolutionFound) as exc:
             if self.on_failure == "raise":
                 raise
@@ -163,7 +162,7 @@ class IKController:
             return np.zeros(self.robot.nv), {k: "failed" for k in numbers}, {"error": str(exc)}
         status = dict(zip(numbers, sol.status))
         if any(s in _FAILED for s in sol.status):
-            log.warning("t = %.4f s: level status %s", self.t, status)
+            log.warning("t = %.4f s: level status %s", self.t, dict(zip(numbers, sol.status)) or sol.status)
         info = dict(sol.info)
         info["costs"] = dict(zip(numbers, sol.costs.tolist()))
         return sol.x, status, info

@@ -51,13 +51,18 @@ class Stack:
         self._weights: dict[str, float | np.ndarray] = {}
         self._hard: list[Term] = []
         self._terms: dict[str, Term] = {}
+        self.robot = None  # the RobotModel every term is built for (set by the first term)
+        if isinstance(levels, Term) or (isinstance(levels, tuple) and len(levels) == 2 and isinstance(levels[0], Term)):
+            levels = [levels]  # a single term (or (term, weight)): one level
         for k, level in enumerate(levels):
             items = level if isinstance(level, list) else [level]
+            if not items:
+                raise InvalidInput(f"level {k + 1} is empty: a level needs at least one term")
             self._levels.append([])
             for item in items:
                 term, w = _entry(item)
                 self.add(term, level=k + 1, weight=w)
-        for c in constraints:
+        for c in [constraints] if isinstance(constraints, Term) else constraints:
             self.add_constraint(c)
 
     # ------------------------------------------------------------------ building and online changes
@@ -67,13 +72,21 @@ class Stack:
         if term.name in self._terms:
             raise InvalidInput(f"the stack already has a term named {term.name!r}; names must be unique "
                                f"(pass name=... when creating the term)")
+        if term._stack is not None and term._stack is not self:
+            raise InvalidInput(f"term {term.name!r} is already in stack {term._stack.name!r}: its targets and "
+                               "anchors would be shared; create another instance")
+        if self.robot is not None and term.robot is not self.robot:
+            raise InvalidInput(f"term {term.name!r} was built for another RobotModel than the stack's other terms "
+                               f"(robot {getattr(term.robot, 'name', '?')!r})")
+        self.robot = term.robot
+        term._stack = self
         self._terms[term.name] = term
 
     def add(self, term: Term, level: int | None = None, weight=1.0) -> Term:
         """Put ``term`` at ``level`` (1-based; ``None`` or ``len(levels) + 1``: a new lowest level)."""
         n = len(self._levels)
         level = n + 1 if level is None else level
-        if not isinstance(level, (int, np.integer)) or not 1 <= level <= n + 1:
+        if not isinstance(level, (int, np.integer)) or isinstance(level, bool) or not 1 <= level <= n + 1:
             raise InvalidInput(f"level must be an integer in [1, {n + 1}], got {level!r}")
         self._register(term)
         if level == n + 1:
@@ -96,6 +109,7 @@ class Stack:
         """Take a term out of the stack (an emptied level disappears)."""
         term = self.task(name)
         del self._terms[name]
+        term._stack = None
         self._weights.pop(name, None)
         if term in self._hard:
             self._hard.remove(term)
@@ -107,10 +121,23 @@ class Stack:
         return term
 
     def move(self, name: str, level: int) -> None:
-        """Move a term to another level (1-based; ``len(levels) + 1`` opens a new lowest level)."""
-        weight = self._weights.get(name, 1.0)
-        term = self.remove(name)
-        self.add(term, min(level, len(self._levels) + 1), weight)
+        """Move a term to level ``level`` of the current levels (1-based; ``len(levels) + 1``: a new lowest level).
+
+        A level emptied by the move disappears afterwards; nothing changes if ``level`` is invalid.
+        """
+        term = self.task(name)
+        n = len(self._levels)
+        if term in self._hard:
+            raise InvalidInput(f"{name!r} is a hard constraint; remove it and add it to a level instead")
+        if not isinstance(level, (int, np.integer)) or isinstance(level, bool) or not 1 <= level <= n + 1:
+            raise InvalidInput(f"level must be an integer in [1, {n + 1}], got {level!r}")
+        for lvl in self._levels:
+            if term in lvl:
+                lvl.remove(term)
+        if level == n + 1:
+            self._levels.append([])
+        self._levels[level - 1].append(term)
+        self._levels = [lvl for lvl in self._levels if lvl]
 
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
@@ -120,9 +147,14 @@ class Stack:
         if np.ndim(weight) == 0:
             self._weights[name] = finite_float(weight, "weight", low=0.0)
         else:
-            w = finite_vector(weight, "weight")
+            w = finite_vector(weight, "weight", owner=name)
             if (w < 0).any():
                 raise InvalidInput(f"{name}: weights must be non-negative, got {w}")
+            rows = term.n_rows
+            if rows is None:
+                raise InvalidInput(f"{name}: its number of rows varies from tick to tick; give it a scalar weight")
+            if w.size != rows:
+                raise InvalidInput(f"{name}: a per-row weight needs {rows} values (one per row), got {w.size}")
             self._weights[name] = w
 
     def weight(self, name: str):

@@ -42,6 +42,23 @@ _ALIASES = {"Cartesian": "Frame", "Com": "CoM", "Postural": "Posture"}
 _INTERNAL = {"self", "robot", "name", "default_disabled"}
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing duplicate keys (plain YAML keeps the last one silently)."""
+
+
+def _no_duplicates(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _no_duplicates)
+
+
 def _valid(name, options) -> str:
     return ", ".join(_closest_first(str(name), options)) or "<none>"
 
@@ -72,7 +89,7 @@ def load_stack(path, robot=None) -> Stack:
     """
     path = resolve_stack_path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.load(path.read_text(), Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         raise StackFileError(path, f"not valid YAML: {exc}") from None
     if not isinstance(data, dict):
@@ -94,6 +111,9 @@ def load_stack(path, robot=None) -> Stack:
     defs = data.get("tasks")
     if not isinstance(defs, dict) or not defs:
         raise StackFileError(path, "'tasks' must be a mapping of task names to definitions (type + fields)", key="tasks")
+    bad = [n for n in defs if not isinstance(n, str)]
+    if bad:
+        raise StackFileError(path, f"task names must be strings, got {bad!r} (quote them)", key="tasks")
     levels = _levels(path, data, defs)
     hard = _names(path, data.get("constraints", []) or [], defs, "constraints")
     used = [n for lvl in levels for n in lvl] + hard
@@ -132,9 +152,18 @@ def _robot(path, data, robot):
             raise StackFileError(path, str(exc), key="robot") from None
     if not isinstance(robot, RobotModel):
         raise StackFileError(path, f"robot must be a wbqp.RobotModel, got {type(robot).__name__}")
-    if name is not None and Path(str(name)).stem != robot.name and str(name) != robot.name:
+    if name is not None and not _same_robot(path, str(name), robot):
         raise StackFileError(path, f"the file is for robot {name!r} but was given robot {robot.name!r}", key="robot")
     return robot
+
+
+def _same_robot(path: Path, name: str, robot) -> bool:
+    """Whether the file's ``robot`` (a name or a path relative to the file) is ``robot``."""
+    if not name.endswith((".yaml", ".urdf")):
+        return name == robot.name
+    target = (path.parent / name).resolve()
+    source = Path(robot.source).resolve() if getattr(robot, "source", None) else None
+    return target == source or target.parent.name == robot.name or target.stem == robot.name
 
 
 def _names(path, items, defs, key: str) -> list[str]:
@@ -144,7 +173,7 @@ def _names(path, items, defs, key: str) -> list[str]:
         raise StackFileError(path, f"{key} must be a list of task names, got {items!r}", key=key)
     for n in items:
         if not isinstance(n, str) or n not in defs:
-            raise StackFileError(path, f"{n!r} is not a defined task; defined (closest first): {_valid(n, defs)}", key=key)
+            raise StackFileError(path, f"{n!r} is not a defined task; defined (closest first): {_valid(str(n), defs)}", key=key)
     return list(items)
 
 
@@ -152,7 +181,13 @@ def _levels(path, data, defs) -> list[list[str]]:
     levels = data.get("levels")
     if not isinstance(levels, list) or not levels:
         raise StackFileError(path, "'levels' must be a non-empty list of levels, each a list of task names", key="levels")
-    return [_names(path, lvl, defs, "levels") for lvl in levels]
+    out = []
+    for k, lvl in enumerate(levels):
+        names = _names(path, lvl, defs, "levels")
+        if not names:
+            raise StackFileError(path, f"level {k + 1} is empty: a level lists at least one task", key="levels")
+        out.append(names)
+    return out
 
 
 def _term(path, robot, name: str, spec):
@@ -162,6 +197,8 @@ def _term(path, robot, name: str, spec):
     kind = spec.get("type")
     if kind is None:
         raise StackFileError(path, f"missing 'type'; types: {', '.join(types)}", task=name, key="type")
+    if not isinstance(kind, str):
+        raise StackFileError(path, f"type must be a type name, got {kind!r}; types: {', '.join(types)}", task=name, key="type")
     kind = _ALIASES.get(kind, kind)
     if kind not in types:
         raise StackFileError(path, f"unknown type {spec['type']!r}; types (closest first): {_valid(kind, types)}",

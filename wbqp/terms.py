@@ -59,19 +59,42 @@ def finite_float(value, key: str, *, low: float | None = None, high: float | Non
     return x
 
 
-def finite_vector(value, key: str, size: int | None = None) -> np.ndarray:
-    """``value`` as a finite 1-D float array (of length ``size`` if given); the error names ``key``."""
+def finite_array(value, key: str, shapes: tuple[tuple[int, ...], ...] | None = None, owner: str = "") -> np.ndarray:
+    """``value`` as a finite float array of one of ``shapes`` (any 1-D if None); errors name ``owner`` and ``key``."""
+    where = f"{owner}: " if owner else ""
+    if isinstance(value, (str, bytes)) or (np.ndim(value) == 0 and isinstance(value, bool)):
+        raise key_error(key, f"{where}{key} must be numbers, got {value!r}")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise key_error(key, f"{key} must be a vector of numbers, got {value!r}") from None
-    arr = arr.reshape(-1) if arr.ndim == 0 and size == 1 else arr
-    if arr.ndim != 1 or (size is not None and arr.shape[0] != size):
-        want = f"({size},)" if size is not None else "1-D"
-        raise key_error(key, f"{key} must have shape {want}, got shape {arr.shape}")
+        raise key_error(key, f"{where}{key} must be an array of numbers, got {value!r}") from None
+    ok = arr.ndim == 1 if shapes is None else arr.shape in shapes
+    if not ok:
+        want = "1-D" if shapes is None else " or ".join(str(s) for s in shapes)
+        raise key_error(key, f"{where}{key} must have shape {want}, got shape {arr.shape}")
     if not np.isfinite(arr).all():
-        raise key_error(key, f"{key} has non-finite entries at {np.flatnonzero(~np.isfinite(arr)).tolist()}: {arr}")
+        raise key_error(key, f"{where}{key} has non-finite entries at {np.argwhere(~np.isfinite(arr)).tolist()}: {arr}")
     return arr
+
+
+def finite_vector(value, key: str, size: int | None = None, owner: str = "") -> np.ndarray:
+    """``value`` as a finite 1-D float array (of length ``size`` if given); errors name ``owner`` and ``key``."""
+    if size == 1 and np.ndim(value) == 0:
+        value = [value]
+    return finite_array(value, key, None if size is None else ((size,),), owner)
+
+
+def integer_list(value, key: str, owner: str = "") -> list[int]:
+    """``value`` as a list of integers (bools, floats and strings refused)."""
+    where = f"{owner}: " if owner else ""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise key_error(key, f"{where}{key} must be a list of integers, got {value!r}")
+    out = []
+    for v in value:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise key_error(key, f"{where}{key} must be a list of integers, got {list(value)!r}")
+        out.append(int(v))
+    return out
 
 
 def joint_v_indices(robot, names: Iterable[str], key: str) -> list[int]:
@@ -104,9 +127,12 @@ class Term:
 
     def __init__(self, robot, name: str | None = None, *, active: bool = True):
         self.robot = robot
-        self.name = str(name) if name is not None else type(self).__name__.lower()
-        if not self.name:
+        if name is not None and not isinstance(name, str):
+            raise key_error("name", f"a term's name is a string, got {name!r}")
+        self._name = name if name is not None else type(self).__name__.lower()
+        if not self._name:
             raise key_error("name", "a term needs a non-empty name")
+        self._stack = None  # the Stack this term belongs to (one at most)
         self.active = bool(active)
         self.A: np.ndarray | None = None
         self.b: np.ndarray | None = None
@@ -114,6 +140,16 @@ class Term:
         self.lower: np.ndarray | None = None
         self.upper: np.ndarray | None = None
         self._trajectory = None
+
+    @property
+    def name(self) -> str:
+        """The term's name in its stack, fixed at construction (``name=...``)."""
+        return self._name
+
+    @property
+    def n_rows(self) -> int | None:
+        """The number of rows the term writes, when it is known before a tick (None if it varies)."""
+        return None
 
     @classmethod
     def examples(cls, robot) -> list[Term]:
@@ -146,12 +182,17 @@ class Term:
         """
         if fn is not None and not callable(fn):
             raise InvalidInput(f"{self.name}: set_trajectory needs a callable fn(t) -> (value, velocity), got {fn!r}")
+        if fn is not None and type(self).set_target is Term.set_target:
+            raise InvalidInput(f"{type(self).__name__} {self.name!r} has no target to follow")
         self._trajectory = fn
 
     def _follow(self, t: float) -> None:
         if self._trajectory is not None:
-            value, velocity = self._trajectory(t)
-            self.set_target(value, velocity)
+            out = self._trajectory(t)
+            if not (isinstance(out, tuple) and len(out) == 2):
+                raise InvalidInput(f"{self.name}: the trajectory must return (value, velocity) (velocity may be None), "
+                                   f"got {type(out).__name__} {out!r} at t = {t:g} s")
+            self.set_target(*out)
 
     def set_target(self, value, velocity=None) -> None:
         raise InvalidInput(f"{type(self).__name__} {self.name!r} has no target")

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..terms import Term, finite_float
+from ..terms import Term, finite_float, key_error
 
 
 class Constraint(Term):
@@ -37,7 +37,10 @@ class Constraint(Term):
 
     @gain.setter
     def gain(self, value) -> None:
-        self._gain = finite_float(value, "gain", low=0.0)
+        g = finite_float(value, "gain", low=0.0)
+        if g == 0.0 and type(self).bounds is not Constraint.bounds:
+            raise key_error("gain", f"{self.name}: gain must be > 0 1/s (with 0 the bounds would pin g at its current value)")
+        self._gain = g
 
     @property
     def max_gain(self) -> float:
@@ -61,8 +64,9 @@ class Constraint(Term):
         self.value = g
         lo, hi = self.bounds()
         self.C = self.compute_jacobian()
-        self.lower = self._gain * (lo - g)
-        self.upper = self._gain * (hi - g)
+        with np.errstate(invalid="ignore"):  # ±inf bounds stay ±inf
+            self.lower = np.where(np.isfinite(lo), self._gain * (lo - g), -np.inf)
+            self.upper = np.where(np.isfinite(hi), self._gain * (hi - g), np.inf)
         self._computed = True
 
     def margins(self) -> np.ndarray:

@@ -34,7 +34,7 @@ from ..errors import InvalidInput
 from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
-from ..terms import finite_vector, register
+from ..terms import finite_array, finite_vector, register
 
 ROWS = 5  # per wheel: x, y, z, ta, tb
 
@@ -136,7 +136,8 @@ class Contact(Task):
         """
         if velocity is not None:
             raise InvalidInput(f"{self.name}: a fixed contact has no feed-forward velocity")
-        pts = finite_vector(np.asarray(value, dtype=float).reshape(-1), "target", 3 * len(self.wheels)).reshape(-1, 3)
+        f = len(self.wheels)
+        pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name).reshape(f, 3)
         for anchor, p in zip(self._anchors, pts):
             anchor[0] = p.copy()
 
@@ -174,7 +175,7 @@ class Contact(Task):
         return [f"{w.wheel}.{c}" for w in self.wheels for c in ("x", "y", "z", "ta", "tb")]
 
     def errors(self) -> list[tuple[str, float, str]]:
-        if not self.wheels:
+        if not self.wheels or not self._computed:
             return []
         e = self.error.reshape(-1, ROWS)
         tilt = float(np.linalg.norm(e[:, 3:], axis=1).max())

@@ -72,6 +72,10 @@ class JointPositionLimits(Constraint):
         if bad:
             raise InvalidInput(f"{self.name}: margin {self.margin} rad is wider than half the range of {bad}")
 
+    @property
+    def n_rows(self) -> int:
+        return len(self.joints)
+
     def compute_value(self) -> np.ndarray:
         return self.robot.q[self._q]
 
@@ -113,6 +117,10 @@ class JointVelocityLimits(Constraint):
                 vmax.append(lim)
         self.v_max = np.array(vmax)
         self._S = _selection(robot, v)
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.joints)
 
     def compute(self, dt: float, t: float = 0.0) -> None:
         self.C = self._S

@@ -16,7 +16,9 @@ the motion of the hull itself (zero while the contacts hold):
 
 P = [[0, 1], [−1, 0]] (n_e = P(b_e − a_e)/‖b_e − a_e‖), J the xy rows of the CoM and wheel
 Jacobians. The hull's vertex order is kept between ticks and recomputed (scipy's
-ConvexHull) only when it stops being convex or a point leaves it.
+ConvexHull) only when it stops being convex or a point leaves it. The wheels that make the
+polygon are :meth:`CoMSupportPolygon.set_wheels`'s (default all); this term does not follow
+a :class:`~wbqp.constraints.Contact` by itself: when a leg is lifted, update both.
 """
 
 from __future__ import annotations
@@ -44,13 +46,18 @@ class CoMSupportPolygon(Constraint):
     def __init__(self, robot, name: str | None = "support_polygon", *, wheels: Sequence[str] | None = None,
                  margin: float = 0.05, gain: float = 20.0, active: bool = True):
         super().__init__(robot, name, gain=gain, active=active)
-        self.wheels = wheel_specs(robot, wheels)
-        if len(self.wheels) < 3:
-            raise InvalidInput(f"{self.name}: a support polygon needs at least 3 wheels, got {[w.wheel for w in self.wheels]}")
-        self._fids = [robot.frame_id(w.wheel) for w in self.wheels]
+        self.set_wheels(wheels)
         self.margin = finite_float(margin, "margin", low=0.0)
-        self._order: np.ndarray | None = None
-        self._pts = np.zeros((len(self._fids), 2))
+
+    def set_wheels(self, wheels: Sequence[str] | None) -> None:
+        """The wheels whose contacts make the polygon (None: all), e.g. after ``Contact.remove_wheel``."""
+        specs = wheel_specs(self.robot, wheels)
+        if len(specs) < 3:
+            raise InvalidInput(f"{self.name}: a support polygon needs at least 3 wheels, got {[w.wheel for w in specs]}")
+        self.wheels = specs
+        self._fids = [self.robot.frame_id(w.wheel) for w in specs]
+        self._order = None
+        self._pts = np.zeros((len(specs), 2))
 
     def _points(self) -> np.ndarray:
         for i, f in enumerate(self._fids):

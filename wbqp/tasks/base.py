@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..terms import Term, column_mask, finite_float, finite_vector, key_error
+from ..terms import Term, column_mask, finite_float, finite_vector, integer_list, key_error
 
 
 class Task(Term):
@@ -41,6 +41,7 @@ class Task(Term):
         self._default_disabled = tuple(default_disabled)
         self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension
         self.error = np.zeros(self.dim)  # this tick's e (full dimension)
+        self._computed = False  # no tick yet: errors() reports nothing
         self.set_indices(indices)
         self.set_joints(disabled_joints, enabled_joints)
         self.gain = gain
@@ -51,10 +52,7 @@ class Task(Term):
         if indices is None:
             idx = np.arange(self.dim)
         else:
-            try:
-                idx = np.array(list(indices), dtype=int).reshape(-1)
-            except (TypeError, ValueError):
-                raise key_error("indices", f"{self.name}: indices must be a list of integers, got {indices!r}") from None
+            idx = np.array(integer_list(indices, "indices", self.name), dtype=int)
             bad = [int(i) for i in idx if not 0 <= i < self.dim]
             if idx.size == 0 or bad or len(set(idx.tolist())) != idx.size:
                 raise key_error("indices", f"{self.name}: indices must be distinct integers in [0, {self.dim}) "
@@ -123,19 +121,30 @@ class Task(Term):
         if self._masked is not None:
             A[:, self._masked] = 0.0
         self.A = A
-        self.b = self.feedforward()[idx] + self._gain * e[idx]
+        self.b = self.feedforward()[idx] + self._gain * self.scaled_error()[idx]
+        self._computed = True
+
+    def scaled_error(self) -> np.ndarray:
+        """The error the gain multiplies in the rows (e itself, unless a type bounds its command)."""
+        return self.error
 
     def row_labels(self) -> list[str]:
         return [str(i) for i in range(self.dim)]
 
+    @property
+    def n_rows(self) -> int:
+        return int(self.indices.size)
+
     def errors(self) -> list[tuple[str, float, str]]:
+        if not self._computed:
+            return []
         return [("", float(np.linalg.norm(self.error[self.indices])), self.unit)]
 
     def _set_velocity(self, velocity, size: int | None = None) -> np.ndarray:
         """Validate a feed-forward of the selected rows' size or the full size; return it full-size."""
         if velocity is None:
             return np.zeros(self.dim)
-        v = finite_vector(velocity, "velocity")
+        v = finite_vector(velocity, "velocity", owner=self.name)
         if v.shape[0] == self.dim:
             return v
         if v.shape[0] == self.indices.size:

@@ -37,7 +37,7 @@ class CoM(Task):
 
         ``velocity``: its rate [m/s], same shapes. Rows not selected keep their target.
         """
-        v = finite_vector(value, "target")
+        v = finite_vector(value, "target", owner=self.name)
         if v.shape[0] == 3:
             full = v.copy()
         elif v.shape[0] == self.indices.size:

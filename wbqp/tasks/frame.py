@@ -8,10 +8,17 @@ Error, with x the pose of the task point in the base frame (the world by default
 
 Jacobian: position rows J_v,rel (the point's velocity relative to the base, in base axes);
 orientation rows E·J_ω,rel with E = ½(w_e I + [e_o]×) (see
-:func:`wbqp.tasks._kinematics.orientation_error_rate_map`), so ė = −J q̇ exactly and the
-gain K [1/s] is the decay rate of the quaternion error itself. The feed-forward
-``velocity`` is the target's twist [v (m/s), ω (rad/s)] in base axes; the orientation
-part is mapped into the error's coordinates.
+:func:`wbqp.tasks._kinematics.orientation_error_rate_map`), so ė = −J q̇ exactly.
+
+Rows: position J_v q̇ = v_ff + K·e_p, so the position error decays at the rate K [1/s].
+Orientation rows use the bounded law E J_ω q̇ = ω_ff' + K·w_e·e_o (w_e = cos(θ/2)): the
+commanded turn rate is ω = 2K·sin(θ/2) about the error axis, at most 2K rad/s even near
+θ = π (with K·e_o alone it would be 2K·tan(θ/2), unbounded), and the error decays at the
+rate K·cos(θ/2) — K to within θ²/8 near the target (0.1 % at 5°). At exactly θ = π the
+direction is undefined and the task does not turn; a target half a turn away should be
+approached through an intermediate one. The feed-forward ``velocity`` is the target's
+twist [v (m/s), ω (rad/s)] in base axes; the orientation part is mapped into the error's
+coordinates.
 
 The task point is ``point`` [m] in the distal link's axes; :meth:`Frame.set_point` changes
 it online (the report's contact points, §2.4).
@@ -25,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_vector, key_error, register
+from ..terms import finite_array, finite_vector, key_error, register
 from . import _kinematics as kin
 from .base import Task
 
@@ -94,29 +101,26 @@ class Frame(Task):
         if isinstance(value, pin.SE3):
             p, R = value.translation, value.rotation
         else:
-            arr = np.asarray(value, dtype=float) if not isinstance(value, str) else np.array([])
+            arr = finite_array(value, "target", ((4, 4), (3,), (3, 3)), self.name)
             if arr.shape == (4, 4):
                 p, R = arr[:3, 3], arr[:3, :3]
             elif arr.shape == (3,):
                 p = arr
-            elif arr.shape == (3, 3):
-                R = arr
             else:
-                raise InvalidInput(f"{self.name}: a Frame target is a pin.SE3, a 4x4 transform, a position (3,) "
-                                   f"or a rotation (3, 3), got {value!r}")
+                R = arr
         if p is not None and not self.position and R is None:
             raise InvalidInput(f"{self.name}: an orientation-only task takes a rotation (3, 3), a 4x4 transform or a pin.SE3, not a position")
         if R is not None and not self.orientation and p is None:
             raise InvalidInput(f"{self.name}: a position-only task takes a position (3,), a 4x4 transform or a pin.SE3, not a rotation")
         if p is not None:
-            p = finite_vector(p, "target", 3).copy()
+            p = finite_vector(p, "target", 3, self.name).copy()
         if R is not None:
             R = np.array(R, dtype=float)
             if not np.isfinite(R).all() or np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
                 raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
         v6 = np.zeros(6)
         if velocity is not None:
-            v = finite_vector(velocity, "velocity")
+            v = finite_vector(velocity, "velocity", owner=self.name)
             if v.shape[0] == 6:
                 v6 = v
             elif v.shape[0] == 3 and self.dim == 3:
@@ -168,6 +172,14 @@ class Frame(Task):
     def compute_jacobian(self) -> np.ndarray:
         return self.evaluate()[1]
 
+    def scaled_error(self) -> np.ndarray:
+        """Position rows: e_p. Orientation rows: w_e·e_o, which bounds the command (see the module docstring)."""
+        if not self.orientation:
+            return self.error
+        out = self.error.copy()
+        out[3 if self.position else 0 :] *= self._we
+        return out
+
     def feedforward(self) -> np.ndarray:
         parts = []
         if self.position:
@@ -182,6 +194,8 @@ class Frame(Task):
         return (["x", "y", "z"] if self.position else []) + (["rx", "ry", "rz"] if self.orientation else [])
 
     def errors(self) -> list[tuple[str, float, str]]:
+        if not self._computed:
+            return []
         out = []
         sel = set(self.indices.tolist())
         if self.position:

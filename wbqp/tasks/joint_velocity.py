@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import JointNotFound
+from ..errors import InvalidInput, JointNotFound
 from ..terms import finite_vector, register
 from .base import Task
 
@@ -40,8 +40,10 @@ class JointVelocity(Task):
                          enabled_joints=enabled_joints, active=active)
 
     def set_target(self, value, velocity=None) -> None:
-        """``value``: the joint velocities [rad/s], (dim,) or one per selected row; ``velocity`` is not used."""
-        self._velocity = self._set_velocity(finite_vector(value, "target"))
+        """``value``: the joint velocities [rad/s], (dim,) or one per selected row; ``velocity`` must be None."""
+        if velocity is not None:
+            raise InvalidInput(f"{self.name}: a JointVelocity target is the velocity itself; pass it as value, not velocity")
+        self._velocity = self._set_velocity(finite_vector(value, "target", owner=self.name))
 
     def compute_error(self) -> np.ndarray:
         return self._zero

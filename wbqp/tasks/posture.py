@@ -45,6 +45,8 @@ class Posture(Task):
         if reference is not None:
             self.set_target(reference)
         self._weights = np.ones(self.dim)
+        if joint_weights is not None and not isinstance(joint_weights, Mapping):
+            raise key_error("joint_weights", f"{self.name}: joint_weights is a mapping {{joint name: weight}}, got {joint_weights!r}")
         for j, w in (joint_weights or {}).items():
             if j not in self.joints:
                 exc = JointNotFound(j, self.joints, context=f"the joints of posture task {self.name!r}")
@@ -64,7 +66,7 @@ class Posture(Task):
                 q[sl] = (np.cos(a), np.sin(a)) if sl.stop - sl.start == 2 else a
             self.reference = q
         else:
-            q = finite_vector(value, "reference")
+            q = finite_vector(value, "reference", owner=self.name)
             if q.shape[0] != self.robot.nq:
                 raise key_error("reference", f"{self.name}: a posture reference is a configuration ({self.robot.nq},) "
                                 f"or a {{joint: angle}} mapping, got {q.shape[0]} entries")
@@ -85,6 +87,8 @@ class Posture(Task):
         return list(self.joints)
 
     def errors(self):
+        if not self._computed:
+            return []
         e = self.error[self.indices]
         return [("rms", float(np.sqrt(np.mean(e**2))) if e.size else 0.0, "rad")]
 

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_vector, register
+from ..terms import finite_array, register
 from . import _kinematics as kin
 from .base import Task
 
@@ -76,10 +76,10 @@ class WheelFootprint(Task):
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: the centres' x, y [m, base axes], (2f,) or (f, 2); ``velocity`` [m/s], same shapes."""
-        v = np.asarray(value, dtype=float).reshape(-1) if np.ndim(value) == 2 else value
-        self.target = finite_vector(v, "target", self.dim).copy()
-        if velocity is not None and np.ndim(velocity) == 2:
-            velocity = np.asarray(velocity, dtype=float).reshape(-1)
+        f = len(self.wheels)
+        self.target = finite_array(value, "target", ((f, 2), (2 * f,)), self.name).reshape(-1).copy()
+        if velocity is not None:
+            velocity = finite_array(velocity, "velocity", ((f, 2), (2 * f,)), self.name).reshape(-1)
         self._velocity = self._set_velocity(velocity)
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
