@@ -206,3 +206,14 @@ def test_fixed_base_model_keeps_home_posture():
     assert (fixed.nq, fixed.nv, fixed.floating) == (43, 39, False)
     q = fixed.home()
     assert q[fixed.q_index("knee_pitch_1")][0] == pytest.approx(-1.55576)
+
+
+def test_fixed_base_counts_the_root_link_in_mass_and_com(robot):
+    """pinocchio leaves links welded to the universe out of its CoM; RobotModel counts them."""
+    fixed = wbqp.load_robot("centauro", floating=False)
+    assert fixed.total_mass == pytest.approx(robot.total_mass, rel=1e-12)
+    q_float = robot.home()
+    q_float[:7] = [0, 0, 0, 0, 0, 0, 1]  # the floating robot with its base at the fixed robot's origin
+    q_fixed = q_float[7:]
+    np.testing.assert_allclose(fixed.com(q_fixed), robot.com(q_float), atol=1e-12)
+    np.testing.assert_allclose(fixed.com_jacobian(q_fixed), robot.com_jacobian(q_float)[:, 6:], atol=1e-12)

@@ -83,7 +83,10 @@ class RobotModel:
         for w in self.wheels:
             self.frame_id(w.wheel)
         self._home = home.copy() if home is not None else pin.neutral(model)
-        self.total_mass = float(pin.computeTotalMass(model))
+        # pinocchio keeps the inertia of links welded to the universe (a fixed base's root link)
+        # in model.inertias[0] and leaves it out of its mass and CoM; wbqp counts it
+        self._fixed_inertia = model.inertias[0]
+        self.total_mass = float(pin.computeTotalMass(model)) + float(self._fixed_inertia.mass)
         self._q = np.full(self.nq, np.nan)
         self._com_valid = False
 
@@ -224,19 +227,26 @@ class RobotModel:
     def _com_update(self) -> None:
         if not self._com_valid:
             pin.jacobianCenterOfMass(self.model, self.data, self._q, False)
+            m0 = self._fixed_inertia.mass
+            if m0 > 0.0:  # the links welded to the universe: fixed in the world
+                moving = self.total_mass - m0
+                self._com = (moving * self.data.com[0] + m0 * self._fixed_inertia.lever) / self.total_mass
+                self._Jcom = (moving / self.total_mass) * self.data.Jcom
+            else:
+                self._com, self._Jcom = self.data.com[0], self.data.Jcom
             self._com_valid = True
 
     def com(self, q: np.ndarray | None = None) -> np.ndarray:
-        """Whole-body centre of mass in the world [m], (3,)."""
+        """Whole-body centre of mass in the world [m], (3,) (links welded to the world included)."""
         self._at(q)
         self._com_update()
-        return self.data.com[0].copy()
+        return self._com.copy()
 
     def com_jacobian(self, q: np.ndarray | None = None) -> np.ndarray:
         """Jacobian of the CoM in world axes (3, nv): Σ_j (m_j/M)·J_com,j (report eq. 21, corrected)."""
         self._at(q)
         self._com_update()
-        return self.data.Jcom.copy()
+        return self._Jcom.copy()
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Generalised gravity g(q) (nv,) [N, N m] (the left-hand side term of eq. 3)."""
