@@ -240,18 +240,22 @@ def test_online_changes_between_ticks(robot):
     assert "hand" not in [r.name for r in ctrl.report().terms]
 
 
-def test_auto_backend_skips_daqp_for_a_while_after_it_fails(robot):
-    """With the hip pitches driven into their limits DAQP's native mode fails (exit flag 3, x = 0);
-    the default backend then answers by the nullspace cascade and skips DAQP for the next ticks."""
-    from wbqp.hqp.backends.auto import SKIP_AFTER_DAQP_FAILURE
+def test_auto_backend_measures_its_qp_paths(robot):
+    """With the hip pitches driven into their limits DAQP's native mode fails (exit flag 3, x = 0):
+    the default backend answers by the nullspace cascade, counts DAQP's attempt as slow, and
+    tries it again only every PROBE_EVERY QP calls."""
+    from wbqp.hqp.backends.auto import PROBE_EVERY
 
-    stack = _low_stack(robot, False)
-    ctrl = wbqp.IKController(robot, stack)
+    ctrl = wbqp.IKController(robot, _low_stack(robot, False))
     qdot, q = ctrl.step(robot.home())
     assert ctrl.report().info["path"] == "nullspace" and np.abs(qdot).max() > 0.1
-    assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE
-    ctrl.step(q)
-    assert ctrl.solver.backend._skip_daqp == SKIP_AFTER_DAQP_FAILURE - 1
+    backend = ctrl.solver.backend
+    assert backend.average_time["daqp"] is not None  # the failed attempt was timed
+    backend.average_time.update(daqp=2e-3, nullspace=1e-3)
+    picks = [backend._choose() for _ in range(PROBE_EVERY)]
+    assert picks.count("daqp") == 1 and picks.count("nullspace") == PROBE_EVERY - 1
+    backend.average_time.update(daqp=1e-3, nullspace=2e-3)
+    assert [backend._choose() for _ in range(PROBE_EVERY)].count("daqp") == PROBE_EVERY - 1
 
 
 def test_contacts_as_hard_constraints(robot):

@@ -2,22 +2,28 @@
 
 1. When no level needs a QP (every level's minimum-norm least-squares solution satisfies
    the inequality set: the loose case), :mod:`.nullspace`'s least-squares fast path is the
-   answer — a few QRs, no QP.
-2. Otherwise, when DAQP's native hierarchical metric equals the documented one for this
-   hierarchy (:func:`.daqp_native.exact_metric`: equality levels, and inequality-only
-   levels with w'‖c‖ constant), one native DAQP call (:mod:`.daqp_native`) solves it.
-3. Otherwise — or if DAQP fails, or its x violates a hard row by more than
-   ``HARD_CHECK`` (1e-9; seen at 2.6e-5 on CENTAURO with a joint at its limit) — the
-   :mod:`.nullspace` cascade with QPs.
+   answer — a few QRs, no QP (tried first on the DAQP path; the cascade tries it itself).
+2. Otherwise two exact paths remain: one native DAQP call (:mod:`.daqp_native`), usable
+   when DAQP's hierarchical metric equals the documented one for this hierarchy
+   (:func:`.daqp_native.exact_metric`: equality levels, and inequality-only levels with
+   w'‖c‖ constant) and accepted only if its x meets the hard rows within ``HARD_CHECK``
+   (1e-9; seen at 2.6e-5 on CENTAURO with a joint at its limit); and the :mod:`.nullspace`
+   cascade with QPs, always usable.
 
-Every path is exact in the documented metric; the choice is made per call, from the data.
-``info["path"]`` says which one answered. When DAQP fails or is rejected, the next
-``SKIP_AFTER_DAQP_FAILURE`` calls (50) go straight to step 3: a controller's hierarchies
-change little from tick to tick, and on CENTAURO with joints on their limits DAQP failed
-on every tick, costing ~0.7 ms each time (``benchmarks/ik_controller.py``).
+Which of the two is faster depends on the problem: on random n = 45 hierarchies with 39
+saturated bounds DAQP is (``benchmarks/hqp_random.py``), on CENTAURO's pelvis stack with
+joints on their limits the cascade is, by about 1.7× (``benchmarks/ik_controller.py``:
+DAQP's path equalises a 39-row posture level). So the choice is measured: the backend
+keeps an exponential average of each path's solve time (a DAQP failure counts the time
+wasted plus the cascade's) and takes the faster, trying the other one every
+``PROBE_EVERY`` (32) QP calls to keep its figure current. A controller's hierarchies change
+little from tick to tick, so the last ticks predict the next one. Every path is exact in
+the documented metric; ``info["path"]`` says which one answered.
 """
 
 from __future__ import annotations
+
+import time
 
 from ..problem import Level, NoSolutionFound, hard_violation
 from .base import Backend
@@ -25,7 +31,8 @@ from .daqp_native import DaqpBackend, exact_metric
 from .nullspace import NullspaceBackend
 
 HARD_CHECK = 1e-9
-SKIP_AFTER_DAQP_FAILURE = 50
+PROBE_EVERY = 32
+_ALPHA = 0.2  # weight of the newest time in the averages
 
 
 class AutoBackend(Backend):
@@ -34,24 +41,46 @@ class AutoBackend(Backend):
     def __init__(self, **options):
         self.nullspace = NullspaceBackend(**options)
         self.daqp = DaqpBackend()
-        self._skip_daqp = 0
+        self.average_time = {"daqp": None, "nullspace": None}  # s, per QP path
+        self._qp_calls = 0
+
+    def _record(self, path: str, seconds: float) -> None:
+        old = self.average_time[path]
+        self.average_time[path] = seconds if old is None else (1 - _ALPHA) * old + _ALPHA * seconds
+
+    def _choose(self) -> str:
+        d, ns = self.average_time["daqp"], self.average_time["nullspace"]
+        if d is None:
+            return "daqp"
+        if ns is None:
+            return "nullspace"
+        self._qp_calls += 1
+        faster, slower = ("daqp", "nullspace") if d <= ns else ("nullspace", "daqp")
+        return slower if self._qp_calls % PROBE_EVERY == 0 else faster
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
-        out = self.nullspace.solve(levels, hard, n, fast_only=True)
-        if out is not None:
-            out[2]["path"] = "least-squares"
-            return out
-        if self._skip_daqp > 0:
-            self._skip_daqp -= 1
-        elif exact_metric(levels):
+        if exact_metric(levels) and self._choose() == "daqp":
+            out = self.nullspace.solve(levels, hard, n, fast_only=True)
+            if out is not None:
+                out[2]["path"] = "least-squares"
+                return out
+            t0 = time.perf_counter()
             try:
                 x, status, info = self.daqp.solve(levels, hard, n)
                 if hard_violation(hard, x) <= HARD_CHECK:
+                    self._record("daqp", time.perf_counter() - t0)
                     info["path"] = "daqp-hierarchical"
                     return x, status, info
             except NoSolutionFound:
                 pass
-            self._skip_daqp = SKIP_AFTER_DAQP_FAILURE
+            wasted = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            x, status, info = self.nullspace.solve(levels, hard, n)
+            self._record("daqp", wasted + time.perf_counter() - t1)
+            info["path"] = "nullspace"
+            return x, status, info
+        t1 = time.perf_counter()  # the cascade tries the least-squares fast path itself, level by level
         x, status, info = self.nullspace.solve(levels, hard, n)
+        self._record("nullspace", time.perf_counter() - t1)
         info["path"] = "nullspace"
         return x, status, info
