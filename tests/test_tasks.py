@@ -262,3 +262,18 @@ def test_trajectory_and_targets_are_checked(robot):
         wbqp.tasks.Frame(robot, "arm1_7").set_target([1, "a", 3])
     with pytest.raises(wbqp.InvalidInput, match="gain must be > 0"):
         wbqp.constraints.CoMSupportPolygon(robot, gain=0.0)
+
+
+def test_orientation_error_equals_eq19_term_by_term(rng):
+    from wbqp.tasks import _kinematics as kin
+
+    for _ in range(50):
+        R_des, R = pin.exp3(rng.normal(size=3) * 1.5), pin.exp3(rng.normal(size=3) * 1.5)
+        (wd, *vd), (w, *v) = kin.quaternion(R_des), kin.quaternion(R)
+        vd, v = np.array(vd), np.array(v)
+        if wd * w + vd @ v < 0:  # the short path: flip ρ
+            w, v = -w, -v
+        e19 = w * vd - wd * v - np.cross(vd, v)
+        e, w_e = kin.orientation_error(R_des, R)
+        np.testing.assert_allclose(e, e19, atol=1e-12)
+        assert np.isclose(w_e, wd * w + vd @ v) and w_e >= 0

@@ -51,19 +51,17 @@ def quaternion(R: np.ndarray) -> np.ndarray:
 def orientation_error(R_des: np.ndarray, R: np.ndarray):
     """Report eq. 19 with the short-path sign: (e, w_e).
 
-    With ρ = (w, v): e = w·v_des − w_des·v − v_des × v, the vector part of ρ_des ⊗ ρ⁻¹ (the
-    rotation from R to R_des, in the axes R and R_des are expressed in). The sign of ρ is
-    chosen so that w_e = w_des·w + v_des·v ≥ 0 (rotation angle ≤ π), then ‖e‖ = sin(θ/2).
+    With ρ = (w, v): e = w·v_des − w_des·v − v_des × v, the vector part of ρ_e = ρ_des ⊗ ρ⁻¹
+    (the rotation from R to R_des, in the axes R and R_des are expressed in), and
+    w_e = w_des·w + v_des·v its scalar part. ρ_e is the quaternion of R_des Rᵀ, which is how
+    it is computed here (one conversion instead of two; ``tests/test_tasks.py`` checks it
+    against eq. 19 term by term). Its sign is chosen so that w_e ≥ 0 (the short path:
+    rotation angle θ ≤ π); then ‖e‖ = sin(θ/2).
     """
-    qd, q = quaternion(R_des), quaternion(R)
-    w_e = qd[0] * q[0] + qd[1:] @ q[1:]
-    if w_e < 0.0:
-        q = -q
-        w_e = -w_e
-    (_, a1, a2, a3), (_, b1, b2, b3) = qd, q
-    cross = np.array([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1])  # v_des × v
-    e = q[0] * qd[1:] - qd[0] * q[1:] - cross
-    return e, w_e
+    x, y, z, w = pin.Quaternion(R_des @ R.T).coeffs()
+    if w < 0.0:
+        return np.array([-x, -y, -z]), float(-w)
+    return np.array([x, y, z]), float(w)
 
 
 def orientation_error_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
