@@ -250,11 +250,12 @@ def test_auto_backend_measures_its_qp_paths(robot):
     qdot, q = ctrl.step(robot.home())
     assert ctrl.report().info["path"] == "nullspace" and np.abs(qdot).max() > 0.1
     backend = ctrl.solver.backend
-    assert backend.average_time["daqp"] is not None  # the failed attempt was timed
-    backend.average_time.update(daqp=2e-3, nullspace=1e-3)
+    assert backend.median_time("daqp") is not None  # the failed attempt was timed
+    backend.times["daqp"].extend([2e-3] * 15)
+    backend.times["nullspace"].extend([1e-3] * 15)
     picks = [backend._choose() for _ in range(PROBE_EVERY)]
     assert picks.count("daqp") == 1 and picks.count("nullspace") == PROBE_EVERY - 1
-    backend.average_time.update(daqp=1e-3, nullspace=2e-3)
+    backend.times["daqp"].extend([0.5e-3] * 15)
     assert [backend._choose() for _ in range(PROBE_EVERY)].count("daqp") == PROBE_EVERY - 1
 
 

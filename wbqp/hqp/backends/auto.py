@@ -14,8 +14,8 @@ Which of the two is faster depends on the problem: on random n = 45 hierarchies 
 saturated bounds DAQP is (``benchmarks/hqp_random.py``), on CENTAURO's pelvis stack with
 joints on their limits the cascade is, by about 1.7× (``benchmarks/ik_controller.py``:
 DAQP's path equalises a 39-row posture level). So the choice is measured: the backend
-keeps an exponential average of each path's solve time (a DAQP failure counts the time
-wasted plus the cascade's) and takes the faster, trying the other one every
+keeps each path's last ``WINDOW`` (15) solve times (a DAQP failure counts the time wasted
+plus the cascade's) and takes the path with the lower median, trying the other one every
 ``PROBE_EVERY`` (32) QP calls to keep its figure current. A controller's hierarchies change
 little from tick to tick, so the last ticks predict the next one. Every path is exact in
 the documented metric; ``info["path"]`` says which one answered.
@@ -24,6 +24,9 @@ the documented metric; ``info["path"]`` says which one answered.
 from __future__ import annotations
 
 import time
+from collections import deque
+
+import numpy as np
 
 from ..problem import Level, NoSolutionFound, hard_violation
 from .base import Backend
@@ -32,7 +35,7 @@ from .nullspace import NullspaceBackend
 
 HARD_CHECK = 1e-9
 PROBE_EVERY = 32
-_ALPHA = 0.2  # weight of the newest time in the averages
+WINDOW = 15  # solve times kept per path; the median of the window is the path's figure
 
 
 class AutoBackend(Backend):
@@ -41,15 +44,18 @@ class AutoBackend(Backend):
     def __init__(self, **options):
         self.nullspace = NullspaceBackend(**options)
         self.daqp = DaqpBackend()
-        self.average_time = {"daqp": None, "nullspace": None}  # s, per QP path
+        self.times = {"daqp": deque(maxlen=WINDOW), "nullspace": deque(maxlen=WINDOW)}  # s, per QP path
         self._qp_calls = 0
 
     def _record(self, path: str, seconds: float) -> None:
-        old = self.average_time[path]
-        self.average_time[path] = seconds if old is None else (1 - _ALPHA) * old + _ALPHA * seconds
+        self.times[path].append(seconds)
+
+    def median_time(self, path: str) -> float | None:
+        """The median of the path's recent solve times [s] (None before its first)."""
+        return float(np.median(self.times[path])) if self.times[path] else None
 
     def _choose(self) -> str:
-        d, ns = self.average_time["daqp"], self.average_time["nullspace"]
+        d, ns = self.median_time("daqp"), self.median_time("nullspace")
         if d is None:
             return "daqp"
         if ns is None:
