@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InvalidInput
-from .hqp import InfeasibleHardConstraints, NoSolutionFound, Solver
+from .hqp import InfeasibleHardConstraints, Level, NoSolutionFound, Solver
 from .stack import Stack
 from .terms import finite_float
 
@@ -129,12 +129,7 @@ class IKController:
         t1 = time.perf_counter()
         levels, hard, numbers = self.stack.assemble(self.dt, self.t)
         t2 = time.perf_counter()
-        status = {k: "optimal" for k in numbers}
-        info: dict = {}
-        if not levels and hard is None:
-            x = np.zeros(self.robot.nv)
-        else:
-            x, status, info = self._solve(levels, hard, numbers)
+        x, status, info = self._solve(levels, hard, numbers)
         t3 = time.perf_counter()
         q_next = self.robot.integrate(q, x, self.dt)
         self.qdot = x
@@ -150,8 +145,6 @@ class IKController:
             return np.zeros(self.robot.nv), {}, {}
         solve_levels = levels
         if not levels:  # hard rows only: they still need a solve (min-norm x within them)
-            from .hqp import Level
-
             solve_levels = [Level(A=np.zeros((1, self.robot.nv)), b=np.zeros(1), name="empty")]
         try:
             sol = self.solver.solve(solve_levels, hard)
