@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 
-from . import constraints, tasks
+from . import constraints, control, tasks
 from .controller import IKController
 from .errors import (
     DescriptionError,
@@ -40,6 +40,7 @@ __all__ = [
     "StackFileError",
     "WbqpError",
     "constraints",
+    "control",
     "load_robot",
     "load_stack",
     "tasks",

@@ -38,6 +38,7 @@ JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 _TOP_KEYS = {
     "format": False, "name": True, "root": True, "wheels": False, "steering": False,
     "collision": False, "mujoco": False, "links": True, "joints": True, "home": False,
+    "transmission": False,
 }
 
 
@@ -105,6 +106,21 @@ class Servo:
     kv: float
 
 
+@dataclass(frozen=True)
+class Transmission:
+    """The series-elastic transmission of the joints whose name starts with ``prefix`` (report eq. 13–14).
+
+    stiffness K_t [N m/rad] and damping D_t [N m s/rad] of the passive element; motor
+    inertia B_m [kg m²] and motor damping D_m [N m s/rad], reflected to the joint side.
+    """
+
+    prefix: str
+    stiffness: float
+    damping: float
+    motor_inertia: float
+    motor_damping: float
+
+
 @dataclass
 class RobotDescription:
     """A validated robot parameter table; see the module docstring."""
@@ -122,6 +138,8 @@ class RobotDescription:
     collision: list[dict[str, Any]] = field(default_factory=list)
     mujoco: dict[str, Any] = field(default_factory=dict)
     servos: list[Servo] = field(default_factory=list)
+    transmissions: list[Transmission] = field(default_factory=list)
+    transmission_source: str = ""
 
     # ------------------------------------------------------------------ lookups
     def joint(self, name: str) -> Joint:
@@ -133,6 +151,20 @@ class RobotDescription:
     def moving_joints(self) -> list[Joint]:
         """The non-fixed joints, in table order."""
         return [j for j in self.joints if j.type != "fixed"]
+
+    def transmission_for(self, joint: str) -> Transmission:
+        """The transmission whose prefix is the longest match of ``joint``."""
+        best = None
+        for t in self.transmissions:
+            if joint.startswith(t.prefix) and (best is None or len(t.prefix) > len(best.prefix)):
+                best = t
+        if best is None:
+            raise DescriptionError(
+                self.path,
+                f"no transmission matches joint {joint!r}; prefixes present: {[t.prefix for t in self.transmissions]}",
+                key="transmission.joints",
+            )
+        return best
 
     def servo_for(self, joint: str) -> Servo:
         """The servo whose prefix is the longest match of ``joint``."""
@@ -513,6 +545,22 @@ def _load_settings(desc: RobotDescription, raw: dict, moving: dict[str, Joint]) 
         kp = _num(s, "kp", path, w) if mode == "position" else 0.0
         desc.servos.append(Servo(_str(s, "prefix", path, w), mode, kp, _num(s, "kv", path, w)))
     desc.mujoco = settings
+    trans = raw.get("transmission")
+    if trans is not None:
+        if not isinstance(trans, dict) or set(trans) - {"source", "joints"} or "joints" not in trans:
+            raise DescriptionError(path, "transmission is a mapping with 'source' (text) and 'joints' (a list)", key="transmission")
+        desc.transmission_source = str(trans.get("source", ""))
+        for i, t in enumerate(trans["joints"] or []):
+            w = f"transmission.joints[{i}]"
+            values = [_num(t, k, path, w) for k in ("stiffness", "damping", "motor_inertia", "motor_damping")]
+            if values[0] <= 0 or min(values[1:]) < 0:
+                raise DescriptionError(path, "stiffness must be > 0 and the other figures ≥ 0", key=w)
+            extra = set(t) - {"prefix", "stiffness", "damping", "motor_inertia", "motor_damping"}
+            if extra:
+                raise DescriptionError(path, f"unknown keys {sorted(extra)}", key=w)
+            desc.transmissions.append(Transmission(_str(t, "prefix", path, w), *values))
+        for j in moving.values():
+            desc.transmission_for(j.name)  # every moving joint has one
 
 
 def _check_acyclic(path: Path, root: str, joints: list[Joint]) -> None:

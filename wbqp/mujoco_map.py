@@ -57,6 +57,8 @@ class JointMap:
         self._sq = (np.array(scalar_pin_q, int), np.array(scalar_mj_q, int))
         self._cq = (np.array(cont_pin_q, int), np.array(cont_mj_q, int))
         self._v = (np.array(pin_v, int), np.array(mj_v, int))
+        #: MuJoCo dof index of each name of ``robot.actuated_joint_names`` (for qfrc_applied, qvel).
+        self.actuated_dofs = self._v[1].copy()
         #: MuJoCo actuator index for each name of ``robot.actuated_joint_names`` that has one (else -1).
         self.actuator_index = np.array(
             [_actuator_of(mj_model, name) for name in robot.actuated_joint_names], dtype=int

@@ -63,6 +63,26 @@ mujoco:
     - {prefix: j_arm, mode: position, kp: 300.0, kv: 10.0}
     - {prefix: j_wheel, mode: velocity, kv: 10.0}
 
+# Series-elastic transmissions (report eq. 13-14), matched by the longest joint-name
+# prefix, every figure reflected to the joint side. stiffness K_t [N m/rad] and damping
+# D_t [N m s/rad] of the passive element (the torque-sensing element in series with the
+# gearbox); motor_inertia B_m [kg m^2] and motor_damping D_m [N m s/rad].
+# NO PUBLIC PER-JOINT FIGURE WAS FOUND for CENTAURO (the report, the public description
+# and FACTS.md give none): these are STATED ASSUMPTIONS of the right order for IIT's
+# torque-sensed actuators, chosen so that the gravity sag tau_g / K_t is of the order of
+# 0.01 rad at home on the legs. Replace them with identified values when available.
+transmission:
+  source: "assumed (no public per-joint figure); see robots/centauro/README.md"
+  joints:
+    - {prefix: hip_yaw, stiffness: 5000.0, damping: 5.0, motor_inertia: 0.5, motor_damping: 5.0}
+    - {prefix: hip_pitch, stiffness: 10000.0, damping: 10.0, motor_inertia: 0.8, motor_damping: 8.0}
+    - {prefix: knee_pitch, stiffness: 10000.0, damping: 10.0, motor_inertia: 0.8, motor_damping: 8.0}
+    - {prefix: ankle_pitch, stiffness: 5000.0, damping: 5.0, motor_inertia: 0.5, motor_damping: 5.0}
+    - {prefix: ankle_yaw, stiffness: 2000.0, damping: 2.0, motor_inertia: 0.1, motor_damping: 1.0}
+    - {prefix: j_wheel, stiffness: 2000.0, damping: 2.0, motor_inertia: 0.1, motor_damping: 1.0}
+    - {prefix: torso_yaw, stiffness: 5000.0, damping: 5.0, motor_inertia: 0.5, motor_damping: 5.0}
+    - {prefix: j_arm, stiffness: 3000.0, damping: 3.0, motor_inertia: 0.2, motor_damping: 2.0}
+
 # Kinematic tree and inertials (figures from the public CENTAURO description; the
 # seeding script is extract_figures.py). Links without mass are frames only.
 links:

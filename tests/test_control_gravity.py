@@ -1,0 +1,158 @@
+"""Gravity compensation by QR of the contact Jacobian (report eq. 9–12) and by force distribution."""
+
+from __future__ import annotations
+
+import logging
+
+import mujoco
+import numpy as np
+import pytest
+
+import wbqp
+from wbqp.control import PointContact, actuated_positions, gravity_compensation
+
+N_STANCES = 50
+log = logging.getLogger(__name__)
+
+
+def _equilibrium(robot, q, contacts, tau):
+    """(S, J_c, g) and the least-squares residual of Sᵀτ + J_cᵀλ = g over λ (numpy's SVD lstsq)."""
+    robot.update(q)
+    Jc = np.vstack([robot.contact_jacobian(q, w) for w in contacts])
+    g = robot.gravity(q)
+    rhs = g.copy()
+    rhs[robot.actuated_v_indices] -= tau
+    lam = np.linalg.lstsq(Jc.T, rhs, rcond=None)[0]
+    return Jc, g, float(np.linalg.norm(Jc.T @ lam - rhs))
+
+
+@pytest.mark.parametrize("contacts", [["wheel_1", "wheel_2", "wheel_3", "wheel_4"], ["wheel_1", "wheel_2", "wheel_4"]])
+def test_static_equilibrium_at_random_stances(robot, rng, contacts):
+    worst_lam, worst_proj = 0.0, 0.0
+    for _ in range(N_STANCES):
+        q = robot.random_configuration(rng, spread=0.5)
+        res = gravity_compensation(robot, q, contacts)
+        Jc, g, r = _equilibrium(robot, q, contacts, res.tau)
+        Qfull, _ = np.linalg.qr(Jc.T, mode="complete")  # an independent QR (numpy)
+        Qu = Qfull[:, Jc.shape[0]:]
+        rhs = g.copy()
+        rhs[robot.actuated_v_indices] -= res.tau
+        worst_lam = max(worst_lam, r / np.linalg.norm(g))
+        worst_proj = max(worst_proj, float(np.linalg.norm(Qu.T @ rhs)) / np.linalg.norm(g))
+        assert res.balanceable and res.rank == 3 * len(contacts) and np.isfinite(res.tau).all()
+        # the implied forces are the λ of that equilibrium
+        np.testing.assert_allclose(Jc.T @ res.forces.reshape(-1), rhs, atol=1e-9 * np.linalg.norm(g))
+    log.info("%d contacts: worst equilibrium residual %.2e, projected %.2e (relative to ‖g‖)",
+             len(contacts), worst_lam, worst_proj)
+    assert worst_lam <= 1e-9 and worst_proj <= 1e-9, (worst_lam, worst_proj)
+
+
+def test_tau_is_the_minimum_norm_admissible_torque(robot, rng):
+    """Against an independent pseudo-inverse of the stacked equilibrium: min ‖τ‖ s.t. ∃λ: Sᵀτ + J_cᵀλ = g."""
+    worst = 0.0
+    for contacts in (robot.wheel_frames, ["wheel_1", "wheel_3", "wheel_4"]):
+        for _ in range(20):
+            q = robot.random_configuration(rng, spread=0.5)
+            res = gravity_compensation(robot, q, contacts)
+            Jc, g, _ = _equilibrium(robot, q, contacts, res.tau)
+            P = np.eye(robot.nv) - Jc.T @ np.linalg.pinv(Jc.T, rcond=1e-10)  # projector off range(J_cᵀ)
+            St = np.zeros((robot.nv, len(robot.actuated_joint_names)))
+            St[robot.actuated_v_indices, np.arange(St.shape[1])] = 1.0
+            tau_ref = np.linalg.pinv(P @ St, rcond=1e-10) @ (P @ g)
+            worst = max(worst, float(np.abs(res.tau - tau_ref).max()))
+    log.info("minimum norm: worst |τ − τ_ref| = %.2e N m", worst)
+    assert worst <= 1e-9, worst  # N m, on torques of order 10-100 N m
+
+
+def test_two_contacts_cannot_be_balanced_and_say_so(robot):
+    q = robot.home()
+    res = gravity_compensation(robot, q, ["wheel_1", "wheel_4"])
+    assert not res.balanceable and res.residual > 1.0 and np.isfinite(res.tau).all()
+    Jc, g, _ = _equilibrium(robot, q, ["wheel_1", "wheel_4"], res.tau)
+    P = np.eye(robot.nv) - Jc.T @ np.linalg.pinv(Jc.T, rcond=1e-10)
+    St = np.zeros((robot.nv, len(robot.actuated_joint_names)))
+    St[robot.actuated_v_indices, np.arange(St.shape[1])] = 1.0
+    np.testing.assert_allclose(res.tau, np.linalg.pinv(P @ St, rcond=1e-10) @ (P @ g), atol=1e-8)  # least-squares, min-norm
+
+
+def test_rank_deficient_contacts_give_no_nan(robot):
+    q = robot.home()
+    dup = gravity_compensation(robot, q, ["wheel_1", "wheel_1", "wheel_2", "wheel_3", "wheel_4"])
+    four = gravity_compensation(robot, q, robot.wheel_frames)
+    assert dup.rank == 12 and dup.balanceable and np.isfinite(dup.forces).all()
+    np.testing.assert_allclose(dup.tau, four.tau, atol=1e-9)
+    line = [PointContact("pelvis", (x, 0.0, 0.0)) for x in (-0.2, 0.0, 0.2)]  # collinear points on one body
+    res = gravity_compensation(robot, q, line)
+    assert res.rank == 5 and np.isfinite(res.tau).all() and np.isfinite(res.forces).all()
+
+
+def test_admissibility_flags_pulling_and_slipping_contacts(robot):
+    q = robot.home()
+    home = gravity_compensation(robot, q, robot.wheel_frames, mu=0.5)
+    assert home.admissible and (home.normal_forces > 100).all()
+    assert abs(home.normal_forces.sum() - robot.total_mass * 9.81) < 1e-6 * robot.total_mass * 9.81
+    # the CoM (x ≈ 0.09 m) is outside the triangle of wheels 2, 3, 4: some wheel must pull
+    outside = gravity_compensation(robot, q, [2, 3, 4])
+    assert outside.balanceable and not outside.admissible and outside.normal_forces.min() < 0
+    # the QR torques squeeze the wheels sideways (|f_t|/f_n ≈ 0.12 at home): not with μ = 0.05
+    assert not gravity_compensation(robot, q, robot.wheel_frames, mu=0.05).admissible
+
+
+def test_force_distribution_minimises_forces_and_qr_minimises_torques(robot, rng):
+    for _ in range(10):
+        q = robot.random_configuration(rng, spread=0.3)
+        qr = gravity_compensation(robot, q, robot.wheel_frames)
+        fd = gravity_compensation(robot, q, robot.wheel_frames, method="force-distribution", mu=0.7)
+        if fd.info["qp"] != "optimal":
+            continue
+        assert fd.balanceable and fd.admissible
+        assert np.linalg.norm(qr.tau) <= np.linalg.norm(fd.tau) + 1e-9
+        if qr.admissible:
+            assert np.linalg.norm(fd.forces) <= np.linalg.norm(qr.forces) + 1e-6
+    res = gravity_compensation(robot, robot.home(), [2, 3, 4], method="force-distribution")
+    assert res.info["qp"].startswith("infeasible")
+
+
+def test_contact_arguments(robot):
+    q = robot.home()
+    term = wbqp.constraints.Contact(robot, wheels=[1, 2, 3, 4])
+    a = gravity_compensation(robot, q, term)
+    b = gravity_compensation(robot, q, [1, 2, 3, 4])
+    np.testing.assert_allclose(a.tau, b.tau)
+    assert a.contacts == robot.wheel_frames
+    with pytest.raises(wbqp.FrameNotFound, match="wheel_1"):
+        gravity_compensation(robot, q, ["wheel_9"])
+    with pytest.raises(wbqp.InvalidInput, match="method must be"):
+        gravity_compensation(robot, q, robot.wheel_frames, method="svd")
+    with pytest.raises(wbqp.InvalidInput, match="at least one contact"):
+        gravity_compensation(robot, q, [])
+
+
+def _hold_home(robot, feed_forward: bool, kp_scale: float = 0.2, seconds: float = 2.0) -> float:
+    """Max joint error [rad] after standing ``seconds`` in MuJoCo under weak joint PD (± τ_g)."""
+    m = robot.mujoco_model()
+    d = mujoco.MjData(m)
+    jm = robot.joint_map(m)
+    for a in range(m.nu):
+        if m.actuator_biasprm[a, 1] != 0:  # a position servo: force = kp (ctrl − q) − kv q̇
+            m.actuator_gainprm[a, 0] *= kp_scale
+            m.actuator_biasprm[a, 1] *= kp_scale
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    for _ in range(round(seconds / m.opt.timestep)):
+        if feed_forward:
+            res = gravity_compensation(robot, jm.q_from_mujoco(d.qpos), robot.wheel_frames)
+            d.qfrc_applied[jm.actuated_dofs] = res.tau
+        mujoco.mj_step(m, d)
+    joints = [i for i, n in enumerate(robot.actuated_joint_names) if n not in {w.spin_joint for w in robot.wheels}]
+    err = actuated_positions(robot, jm.q_from_mujoco(d.qpos)) - actuated_positions(robot, robot.home())
+    return float(np.abs(err[joints]).max())
+
+
+def test_gravity_feed_forward_holds_home_in_mujoco(robot):
+    """Rigid joints, position servos at 20 % of their gains: τ_g cuts the sag by ≥ 10×."""
+    without = _hold_home(robot, False)
+    with_ff = _hold_home(robot, True)
+    log.info("MuJoCo hold at home: max joint error %.4f rad without τ_g, %.4f rad with (%.1fx)",
+             without, with_ff, without / with_ff)
+    assert without > 0.05, without  # the weak PD alone sags visibly
+    assert with_ff * 10 <= without, (with_ff, without)
