@@ -207,10 +207,10 @@ def _min_norm(A: np.ndarray, b: np.ndarray, rank_tol: float) -> np.ndarray:
     qr, tau, piv, rank = _qr(A.T, rank_tol)
     if rank < m:
         return lstsq_and_null(A, b, tol=rank_tol)[0]
-    # A P = (Q R)ᵀ... with Aᵀ P = Q R: A = P Rᵀ Qᵀ, so x = Q [R⁻ᵀ Pᵀ b; 0]
+    # Aᵀ P = Q R gives A = P Rᵀ Qᵀ: the minimum-norm solution is x = Q [R₁⁻ᵀ Pᵀ b; 0]
     y = np.zeros(n)
     y[:m] = scipy.linalg.solve_triangular(qr[:m, :m], b[piv], trans="T", check_finite=False)
-    out, _, info = lapack.dormqr("L", "N", qr, tau, y[:, None], lwork=n)
+    out, _, _ = lapack.dormqr("L", "N", qr, tau, y[:, None], lwork=n)
     return out[:, 0]
 
 
