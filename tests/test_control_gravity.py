@@ -128,7 +128,7 @@ def test_contact_arguments(robot):
         gravity_compensation(robot, q, [])
 
 
-def _hold_home(robot, feed_forward: bool, kp_scale: float = 0.2, seconds: float = 2.0) -> float:
+def _hold_home(robot, feed_forward: bool, kp_scale: float = 0.2, seconds: float = 2.0, method: str = "qr") -> float:
     """Max joint error [rad] after standing ``seconds`` in MuJoCo under weak joint PD (± τ_g)."""
     m = robot.mujoco_model()
     d = mujoco.MjData(m)
@@ -140,7 +140,7 @@ def _hold_home(robot, feed_forward: bool, kp_scale: float = 0.2, seconds: float 
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
     for _ in range(round(seconds / m.opt.timestep)):
         if feed_forward:
-            res = gravity_compensation(robot, jm.q_from_mujoco(d.qpos), robot.wheel_frames)
+            res = gravity_compensation(robot, jm.q_from_mujoco(d.qpos), robot.wheel_frames, method=method)
             d.qfrc_applied[jm.actuated_dofs] = res.tau
         mujoco.mj_step(m, d)
     joints = [i for i, n in enumerate(robot.actuated_joint_names) if n not in {w.spin_joint for w in robot.wheels}]
@@ -152,7 +152,78 @@ def test_gravity_feed_forward_holds_home_in_mujoco(robot):
     """Rigid joints, position servos at 20 % of their gains: τ_g cuts the sag by ≥ 10×."""
     without = _hold_home(robot, False)
     with_ff = _hold_home(robot, True)
-    log.info("MuJoCo hold at home: max joint error %.4f rad without τ_g, %.4f rad with (%.1fx)",
-             without, with_ff, without / with_ff)
+    with_fd = _hold_home(robot, True, method="force-distribution")
+    log.info("MuJoCo hold at home: max joint error %.4f rad without τ_g, %.4f rad with QR τ_g (%.1fx), "
+             "%.2e rad with force-distribution τ", without, with_ff, without / with_ff, with_fd)
     assert without > 0.05, without  # the weak PD alone sags visibly
     assert with_ff * 10 <= without, (with_ff, without)
+    # the QR torques' tangential forces need wheel torques, which the velocity-servoed wheels
+    # turn into a slow roll (docs/gravity-compensation.md); vertical forces need none
+    assert with_fd < with_ff
+
+
+def test_many_one_and_sloped_contacts(robot):
+    q = robot.home()
+    points = [PointContact(w, (dx, 0.0, -0.078)) for w in robot.wheel_frames for dx in (-0.02, -0.01, 0.01, 0.02)]
+    many = gravity_compensation(robot, q, points)  # 16 contacts, 48 rows > nv = 45
+    assert many.balanceable and many.rank < 48 and np.isfinite(many.tau).all() and many.forces.shape == (16, 3)
+    one = gravity_compensation(robot, q, ["wheel_1"])
+    assert not one.balanceable and not one.admissible and np.isfinite(one.tau).all()
+    slope = (0.3, 0.0, 1.0)
+    sloped = gravity_compensation(robot, q, robot.wheel_frames, normal=slope)
+    _, g, r = _equilibrium_with_normal(robot, q, slope, sloped.tau)
+    assert sloped.balanceable and r <= 1e-9 * np.linalg.norm(g)
+    term = wbqp.constraints.Contact(robot, normal=slope)
+    np.testing.assert_allclose(gravity_compensation(robot, q, term).tau, sloped.tau, atol=1e-12)
+
+
+def _equilibrium_with_normal(robot, q, normal, tau):
+    robot.update(q)
+    Jc = np.vstack([robot.contact_jacobian(q, w, normal) for w in robot.wheel_frames])
+    g = robot.gravity(q)
+    rhs = g.copy()
+    rhs[robot.actuated_v_indices] -= tau
+    lam = np.linalg.lstsq(Jc.T, rhs, rcond=None)[0]
+    return Jc, g, float(np.linalg.norm(Jc.T @ lam - rhs))
+
+
+def test_force_distribution_reports_its_own_forces_with_redundant_contacts(robot):
+    q = robot.home()
+    pts = [PointContact("pelvis", (x, y, -0.3)) for x in (0.0, 0.2, 0.4) for y in (-0.2, 0.2)]
+    fd = gravity_compensation(robot, q, pts, method="force-distribution", mu=0.7)
+    assert fd.info["qp"] == "optimal" and fd.admissible and (fd.normal_forces >= -1e-9).all()
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda r, q: gravity_compensation(r, q, [PointContact("pelvis", (0, 0, 0), (0, 0, 0))]), "non-zero"),
+    (lambda r, q: gravity_compensation(r, q, [PointContact("pelvis", (0, float("nan"), 0))]), "non-finite"),
+    (lambda r, q: gravity_compensation(r, q, [PointContact("pelvis", (0, 0))]), r"shape \(3,\)"),
+    (lambda r, q: gravity_compensation(r, q, None), "at least one contact"),
+    (lambda r, q: gravity_compensation(r, q[:-1], r.wheel_frames), "shape"),
+    (lambda r, q: gravity_compensation(r, np.full(r.nq, np.nan), r.wheel_frames), "non-finite"),
+    (lambda r, q: gravity_compensation(r, q, r.wheel_frames, mu=0.0), "positive"),
+    (lambda r, q: gravity_compensation(r, q, r.wheel_frames, mu="0.5x"), "mu must be a number"),
+    (lambda r, q: gravity_compensation(r, q, r.wheel_frames, normal=(0, 0, 0)), "non-zero"),
+    (lambda r, q: gravity_compensation(wbqp.load_robot("centauro", floating=False), q[7:], ["wheel_1"]), "fixed base"),
+])
+def test_bad_input_is_refused_clearly(robot, call, match):
+    with pytest.raises(wbqp.WbqpError, match=match):
+        call(robot, robot.home())
+
+
+def test_collinear_points_match_the_reference(robot):
+    q = robot.home()
+    line = [PointContact("pelvis", (x, 0.0, 0.0)) for x in (-0.2, 0.0, 0.2)]
+    res = gravity_compensation(robot, q, line)
+    robot.update(q)
+    import pinocchio as pin
+
+    fid = robot.frame_id("pelvis")
+    J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    R = robot.data.oMf[fid].rotation
+    Jc = np.vstack([J[:3] - pin.skew(R @ [x, 0, 0]) @ J[3:] for x in (-0.2, 0.0, 0.2)])
+    g = robot.gravity(q)
+    P = np.eye(robot.nv) - Jc.T @ np.linalg.pinv(Jc.T, rcond=1e-10)
+    St = np.zeros((robot.nv, len(robot.actuated_joint_names)))
+    St[robot.actuated_v_indices, np.arange(St.shape[1])] = 1.0
+    np.testing.assert_allclose(res.tau, np.linalg.pinv(P @ St, rcond=1e-10) @ (P @ g), atol=1e-8)

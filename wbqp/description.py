@@ -550,8 +550,14 @@ def _load_settings(desc: RobotDescription, raw: dict, moving: dict[str, Joint]) 
         if not isinstance(trans, dict) or set(trans) - {"source", "joints"} or "joints" not in trans:
             raise DescriptionError(path, "transmission is a mapping with 'source' (text) and 'joints' (a list)", key="transmission")
         desc.transmission_source = str(trans.get("source", ""))
-        for i, t in enumerate(trans["joints"] or []):
+        if not isinstance(trans["joints"], list):
+            raise DescriptionError(path, "transmission.joints is a list of {prefix, stiffness, damping, motor_inertia, "
+                                   "motor_damping} mappings", key="transmission.joints")
+        for i, t in enumerate(trans["joints"]):
             w = f"transmission.joints[{i}]"
+            if not isinstance(t, dict):
+                raise DescriptionError(path, f"an entry is a mapping {{prefix, stiffness, damping, motor_inertia, "
+                                       f"motor_damping}}, got {t!r}", key=w)
             values = [_num(t, k, path, w) for k in ("stiffness", "damping", "motor_inertia", "motor_damping")]
             if values[0] <= 0 or min(values[1:]) < 0:
                 raise DescriptionError(path, "stiffness must be > 0 and the other figures ≥ 0", key=w)

@@ -20,8 +20,9 @@ a minimum-norm least-squares solve by QR, not an SVD). When S_u Qᵀ Sᵀ τ = S
 solution (e.g. two wheel contacts: nothing balances the moment about their line) τ_g is
 the least-squares minimum-norm torque and ``balanceable`` is False. The contact forces
 the solution implies solve J_cᵀ λ = g − Sᵀ τ_g (minimum norm when the contacts are
-redundant). The QR method has no unilateral constraint: ``admissible`` is False when a
-normal force is negative (or, with ``mu``, a force leaves its friction cone).
+redundant: ``admissible`` then judges that λ, and another of the family may be admissible).
+The QR method has no unilateral constraint: ``admissible`` is False when the stance is not
+balanceable, a normal force is negative or, with ``mu``, a force leaves its friction cone.
 
 ``method="force-distribution"`` (the approach of IIT's own controller, for comparison):
 minimise Σ‖f_i‖² subject to the floating-base rows of the equilibrium, n_iᵀ f_i ≥ 0 and
@@ -43,11 +44,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 from scipy.linalg import lapack
 
 from ..errors import FrameNotFound, InvalidInput
 from ..hqp.linalg import RANK_TOL, lstsq_and_null
+from ..terms import finite_float, finite_vector
 
 _UP = np.array([0.0, 0.0, 1.0])
 
@@ -85,50 +86,64 @@ class PointContact:
     normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
 
 
+def _unit(v, what: str) -> np.ndarray:
+    n = finite_vector(v, what, 3)
+    norm = float(np.linalg.norm(n))
+    if norm < 1e-9:
+        raise InvalidInput(f"{what} must be a non-zero 3-vector, got {list(v)}")
+    return n / norm
+
+
 def _contact_rows(robot, contacts, normal):
-    """(names, J_c (3k, nv), normals (k, 3)) at the robot's current configuration."""
+    """(names, J_c (3k, nv), unit normals (k, 3)) at the robot's current configuration.
+
+    Wheels (names, leg numbers, a Contact term's wheels) contribute the rim point at the
+    ground for their normal (a Contact term's own, else ``normal``, else world z); frame
+    names their origin; PointContacts their point.
+    """
     from ..constraints import Contact
 
-    items: list = []
-    for c in [contacts] if isinstance(contacts, (str, Contact, PointContact)) else list(contacts):
-        items.extend(c.wheels if isinstance(c, Contact) else [c])
+    if contacts is None or isinstance(contacts, (str, bytes, int, Contact, PointContact)):
+        contacts = [] if contacts is None else [contacts]
+    items: list = []  # (wheel name | frame name | PointContact, normal or None)
+    for c in contacts:
+        if isinstance(c, Contact):
+            items.extend((w.wheel, c.normal) for w in c.wheels)
+        else:
+            items.append((c, None))
     if not items:
-        raise InvalidInput("gravity_compensation needs at least one contact")
+        raise InvalidInput("gravity_compensation needs at least one contact (wheel names, leg numbers, frame names, "
+                           "PointContacts or a wbqp.constraints.Contact)")
+    default = None if normal is None else _unit(normal, "normal")
     names, rows, normals = [], [], []
-    for c in items:
-        spec = getattr(c, "wheel", None) if not isinstance(c, (str, int, PointContact)) else None
+    for c, n in items:
+        n = n if n is not None else default
         if isinstance(c, PointContact):
             fid = robot.frame_id(c.frame)
-            R = robot.data.oMf[fid].rotation
+            point = finite_vector(c.point, "PointContact.point", 3)
             J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            r = R @ np.asarray(c.point, dtype=float)
+            r = robot.data.oMf[fid].rotation @ point
             rows.append(J[:3] - pin.skew(r) @ J[3:])
-            names.append(f"{c.frame}@{tuple(c.point)}")
-            normals.append(np.asarray(c.normal, dtype=float))
-            continue
-        wheel = spec if spec is not None else c
-        if isinstance(wheel, (int, np.integer)) or (isinstance(wheel, str) and wheel in robot.wheel_frames):
-            w = robot.wheel(wheel)
-            up = normal is None
-            rows.append(robot.contact_jacobian(None, w.wheel) if up else robot.contact_jacobian(None, w.wheel, normal))
+            names.append(f"{c.frame}@{tuple(float(x) for x in point)}")
+            normals.append(_unit(c.normal, "PointContact.normal"))
+        elif isinstance(c, (int, np.integer)) and not isinstance(c, bool) or (isinstance(c, str) and c in robot.wheel_frames):
+            w = robot.wheel(c)
+            rows.append(robot.contact_jacobian(None, w.wheel) if n is None else robot.contact_jacobian(None, w.wheel, n))
             names.append(w.wheel)
-            normals.append(_UP if up else np.asarray(normal, dtype=float))
-        elif isinstance(wheel, str):
+            normals.append(_UP if n is None else n)
+        elif isinstance(c, str):
             try:
-                fid = robot.frame_id(wheel)
-            except FrameNotFound as exc:
-                raise FrameNotFound(wheel, robot.wheel_frames + robot.frame_names,
-                                    context=f"the contacts of robot {robot.name!r} (wheels first)") from exc
-            J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            rows.append(J[:3])
-            names.append(wheel)
-            normals.append(_UP if normal is None else np.asarray(normal, dtype=float))
+                fid = robot.frame_id(c)
+            except FrameNotFound:
+                raise FrameNotFound(c, robot.wheel_frames + robot.frame_names,
+                                    context=f"the contacts of robot {robot.name!r} (wheels first)") from None
+            rows.append(pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3])
+            names.append(c)
+            normals.append(_UP if n is None else n)
         else:
             raise InvalidInput(f"a contact is a wheel name or leg number, a frame name, a PointContact or a "
                                f"wbqp.constraints.Contact; got {c!r}")
-    n = np.array(normals)
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return names, np.vstack(rows), n
+    return names, np.vstack(rows), np.array(normals)
 
 
 def gravity_compensation(robot, q, contacts: Sequence, method: str = "qr", *, normal=None,
@@ -136,17 +151,24 @@ def gravity_compensation(robot, q, contacts: Sequence, method: str = "qr", *, no
     """The actuated-joint torques that hold ``robot`` still at ``q`` on ``contacts`` against gravity.
 
     ``q`` (nq,), pinocchio order. ``contacts``: wheel names or leg numbers (the rim point at
-    the ground, normal ``normal``, default world z), frame names (their origin), :class:`PointContact`s, or a
-    :class:`wbqp.constraints.Contact` (its wheels). ``method``: "qr" (eq. 9–12) or
-    "force-distribution". ``mu``: friction coefficient for ``admissible`` (and the
-    force-distribution cone, default 0.7). See the module docstring.
+    the ground, normal ``normal``, default world z), frame names (their origin),
+    :class:`PointContact`s, or a :class:`wbqp.constraints.Contact` (its wheels and its
+    normal). ``method``: "qr" (eq. 9–12) or "force-distribution". ``mu``: the friction
+    coefficient ``admissible`` checks (the cone ‖f_t‖ ≤ μ f_n; None: no friction check) and
+    the force-distribution QP uses (its inscribed pyramid; default 0.7). ``rank_tol``: the
+    relative tolerance on |R_ii| of eq. 9 (default 1e-9). It is numerical: two contact
+    points closer than about 1e-8 m count as independent and share huge opposite forces, so
+    give coincident contacts once. See the module docstring.
     """
     if method not in ("qr", "force-distribution"):
         raise InvalidInput(f"method must be 'qr' or 'force-distribution', not {method!r}")
     if not robot.floating:
         raise InvalidInput(f"robot {robot.name!r} has a fixed base: its joint gravity torques are g(q) itself")
-    if mu is not None and not (np.isfinite(mu) and mu > 0):
-        raise InvalidInput(f"mu must be a positive friction coefficient, got {mu!r}")
+    if mu is not None:
+        mu = finite_float(mu, "mu", low=0.0)
+        if mu == 0.0:
+            raise InvalidInput("mu must be a positive friction coefficient, got 0")
+    rank_tol = finite_float(rank_tol, "rank_tol", low=0.0, high=1.0)
     robot.update(q)
     names, Jc, normals = _contact_rows(robot, contacts, normal)
     g = robot.gravity(q)
@@ -159,28 +181,30 @@ def gravity_compensation(robot, q, contacts: Sequence, method: str = "qr", *, no
     St[act, np.arange(act.size)] = 1.0
     A = _apply_qt(qr1, tau1, St)[rank:]  # S_u Qᵀ Sᵀ ((n − l) × n_a)
     b = _apply_qt(qr1, tau1, g[:, None])[rank:, 0]  # S_u Qᵀ g
+    lam = None
     if method == "qr":
         tau = _min_norm(A, b, rank_tol)  # eq. 12: τ_g = (S_u Qᵀ Sᵀ)⁺ S_u Qᵀ g
         info = {}
     else:
-        tau, info = _force_distribution(g, Jc, normals, act, robot.nv, 0.7 if mu is None else mu)
+        tau, lam, info = _force_distribution(g, Jc, normals, act, robot.nv, 0.7 if mu is None else mu)
     residual = float(np.linalg.norm(A @ tau - b))
-    rhs = g - St @ tau  # = J_cᵀ λ (in range(J_cᵀ) when balanceable)
-    if rank == Jc.shape[0]:  # independent contacts: λ from the same QR, R₁ λ_P = (Qᵀ rhs)[:l]
-        c = _apply_qt(qr1, tau1, rhs[:, None])[:rank, 0]
-        lam = np.empty(rank)
-        lam[piv1] = scipy.linalg.solve_triangular(qr1[:rank, :rank], c, check_finite=False)
-    else:  # redundant contacts: the minimum-norm λ
-        lam, _, _ = lstsq_and_null(Jc.T, rhs, tol=rank_tol)
+    balanceable = residual <= 1e-9 * scale
+    if lam is None:
+        rhs = g - St @ tau  # = J_cᵀ λ (in range(J_cᵀ) when balanceable)
+        if rank == Jc.shape[0]:  # independent contacts: λ from the same QR, R₁ λ_P = (Qᵀ rhs)[:l]
+            c = _apply_qt(qr1, tau1, rhs[:, None])[:rank, 0]
+            lam = np.empty(rank)
+            lam[piv1] = _solve_upper(qr1[:rank, :rank], c, trans=False)
+        else:  # redundant contacts: the minimum-norm λ (admissible judges that one)
+            lam, _, _ = lstsq_and_null(Jc.T, rhs, tol=rank_tol)
     forces = lam.reshape(-1, 3)
     fn = np.einsum("ij,ij->i", forces, normals)
-    ok = bool((fn >= -1e-9 * scale).all())
+    ok = balanceable and bool((fn >= -1e-9 * scale).all())
     if mu is not None and ok:
         ft = np.linalg.norm(forces - fn[:, None] * normals, axis=1)
         ok = bool((ft <= mu * fn + 1e-9 * scale).all())
-    return GravityCompensation(tau=tau, forces=forces, normal_forces=fn, admissible=ok,
-                               balanceable=residual <= 1e-9 * scale, residual=residual, rank=rank,
-                               contacts=names, method=method, info=info)
+    return GravityCompensation(tau=tau, forces=forces, normal_forces=fn, admissible=ok, balanceable=balanceable,
+                               residual=residual, rank=rank, contacts=names, method=method, info=info)
 
 
 def _qr(M: np.ndarray, rank_tol: float):
@@ -195,47 +219,57 @@ def _qr(M: np.ndarray, rank_tol: float):
 
 def _apply_qt(qr: np.ndarray, tau: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Qᵀ B with the full m × m Q of a geqp3 factorisation (LAPACK ormqr), B (m, p)."""
-    out, _, info = lapack.dormqr("L", "T", qr, tau, np.asfortranarray(B), lwork=max(1, B.shape[0] * B.shape[1]))
+    out, _, info = lapack.dormqr("L", "T", qr[:, : tau.size], tau, np.asfortranarray(B),
+                                 lwork=max(1, B.shape[0] * B.shape[1]))
     if info != 0:
         raise InvalidInput(f"applying Q failed (LAPACK ormqr info {info})")
     return out
 
 
+def _solve_upper(R: np.ndarray, b: np.ndarray, trans: bool) -> np.ndarray:
+    """R x = b (or Rᵀ x = b) for upper-triangular R (LAPACK trtrs: scipy's wrapper costs ~10 µs more)."""
+    x, info = lapack.dtrtrs(R, b, lower=0, trans=1 if trans else 0)
+    if info != 0:
+        raise InvalidInput(f"singular triangular factor (LAPACK trtrs info {info})")
+    return x
+
+
 def _min_norm(A: np.ndarray, b: np.ndarray, rank_tol: float) -> np.ndarray:
     """The minimum-norm least-squares x of ‖A x − b‖ (QR of Aᵀ; the rank-deficient case via lstsq_and_null)."""
     m, n = A.shape
+    if m == 0:  # the contacts leave no freedom: any τ balances, the minimum-norm one is 0
+        return np.zeros(n)
     qr, tau, piv, rank = _qr(A.T, rank_tol)
     if rank < m:
         return lstsq_and_null(A, b, tol=rank_tol)[0]
     # Aᵀ P = Q R gives A = P Rᵀ Qᵀ: the minimum-norm solution is x = Q [R₁⁻ᵀ Pᵀ b; 0]
     y = np.zeros(n)
-    y[:m] = scipy.linalg.solve_triangular(qr[:m, :m], b[piv], trans="T", check_finite=False)
-    out, _, _ = lapack.dormqr("L", "N", qr, tau, y[:, None], lwork=n)
+    y[:m] = _solve_upper(qr[:m, :m], b[piv], trans=True)
+    out, _, _ = lapack.dormqr("L", "N", qr[:, : tau.size], tau, y[:, None], lwork=n)
     return out[:, 0]
 
 
 def _force_distribution(g, Jc, normals, act, nv, mu):
-    """min Σ‖f‖² s.t. the base rows of g = J_cᵀ λ, n·f ≥ 0, friction pyramid μ; then τ = g_a − (J_cᵀλ)_a."""
+    """min Σ‖f‖² s.t. the base rows of g = J_cᵀ λ, n·f ≥ 0, the pyramid inscribed in the cone μ.
+
+    Returns (τ = g_a − (J_cᵀλ)_a, λ, info). The pyramid is conservative: "infeasible" here
+    does not prove that no force inside the exact cone balances the base.
+    """
     import qpsolvers
 
     k = normals.shape[0]
     base = np.setdiff1d(np.arange(nv), act)
     A, b = Jc.T[base], g[base]
-    G, h = [], []
+    m = mu / np.sqrt(2.0)  # |t·f| ≤ μ/√2 n·f on two tangent axes: inside ‖f_t‖ ≤ μ f_n
+    G = np.zeros((5 * k, 3 * k))
     for i, n in enumerate(normals):
         t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
         t1 /= np.linalg.norm(t1)
         t2 = np.cross(n, t1)
-        m = mu / np.sqrt(2.0)  # the pyramid inscribed in the cone ‖f_t‖ ≤ μ f_n
-        for row in (-n, t1 - m * n, -t1 - m * n, t2 - m * n, -t2 - m * n):  # all ≤ 0
-            r = np.zeros(3 * k)
-            r[3 * i : 3 * i + 3] = row
-            G.append(r)
-            h.append(0.0)
-    lam = qpsolvers.solve_qp(np.eye(3 * k), np.zeros(3 * k), np.array(G), np.array(h), A, b, solver="daqp")
+        G[5 * i : 5 * i + 5, 3 * i : 3 * i + 3] = [-n, t1 - m * n, -t1 - m * n, t2 - m * n, -t2 - m * n]  # ≤ 0
+    lam = qpsolvers.solve_qp(np.eye(3 * k), np.zeros(3 * k), G, np.zeros(5 * k), A, b, solver="daqp")
     info = {"qp": "optimal"}
-    if lam is None:  # no admissible distribution balances the base: least squares, flagged by the caller
+    if lam is None:  # no distribution inside the pyramid balances the base: least squares, flagged
         lam, _, _ = lstsq_and_null(A, b)
-        info["qp"] = "infeasible: least-squares forces without the cone"
-    tau = g[act] - (Jc.T @ lam)[act]
-    return tau, info
+        info["qp"] = "infeasible in the friction pyramid: least-squares forces"
+    return g[act] - (Jc.T @ lam)[act], lam, info
