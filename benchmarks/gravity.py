@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import wbqp  # noqa: E402
+from benchmarks._report import write_report  # noqa: E402
 from wbqp.control import gravity_compensation  # noqa: E402
 
 
@@ -56,12 +57,7 @@ def main() -> None:
     for name, t in times.items():
         t = np.array(t) * 1e6
         lines.append(f"| {name} | {np.median(t):.0f} | {np.percentile(t, 99):.0f} | {np.median(t) / (base * 1e6):.1f} |")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    out = args.out / f"gravity_{datetime.date.today()}.md"
-    out.write_text(text + "\n")
-    print(f"written to {out}")
+    write_report(lines, args.out, "gravity")
 
 
 if __name__ == "__main__":

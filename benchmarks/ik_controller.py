@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import wbqp  # noqa: E402
+from benchmarks._report import write_report  # noqa: E402
 from wbqp.constraints import JointPositionLimits  # noqa: E402
 
 BACKENDS = ["default", "nullspace", "daqp", "cascade-proxqp", "weighted", "pinv"]
@@ -82,7 +83,6 @@ def main() -> None:
 
     logging.getLogger("wbqp").setLevel(logging.ERROR)  # the pinv/weighted runs warn about their limits
     rng = np.random.default_rng(args.seed)
-    robot = wbqp.load_robot("centauro")
     lines = [f"# IKController on CENTAURO, {datetime.date.today()}", "",
              f"`python benchmarks/ik_controller.py --ticks {args.ticks}`; times in µs, median / p99 over the ticks.", ""]
     for case in ("free", "limited"):
@@ -99,12 +99,7 @@ def main() -> None:
             lines.append(f"| {b} | {np.median(tick):.0f} | {np.percentile(tick, 99):.0f} | {np.median(solve):.0f} | "
                          f"{np.percentile(solve, 99):.0f} | {np.median(tick) / (base * 1e6):.2f} | {r.failed} | {max(r.viol, 0.0):.2e} | {r.drift:.2e} |")
         lines.append("")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    out = args.out / f"ik_controller_{datetime.date.today()}.md"
-    out.write_text(text + "\n")
-    print(f"written to {out}")
+    write_report(lines, args.out, "ik_controller")
 
 
 if __name__ == "__main__":

@@ -152,33 +152,24 @@ class RobotDescription:
         """The non-fixed joints, in table order."""
         return [j for j in self.joints if j.type != "fixed"]
 
-    def transmission_for(self, joint: str) -> Transmission:
-        """The transmission whose prefix is the longest match of ``joint``."""
+    def _longest_prefix(self, items, joint: str, what: str, key: str):
         best = None
-        for t in self.transmissions:
-            if joint.startswith(t.prefix) and (best is None or len(t.prefix) > len(best.prefix)):
-                best = t
+        for item in items:
+            if joint.startswith(item.prefix) and (best is None or len(item.prefix) > len(best.prefix)):
+                best = item
         if best is None:
             raise DescriptionError(
-                self.path,
-                f"no transmission matches joint {joint!r}; prefixes present: {[t.prefix for t in self.transmissions]}",
-                key="transmission.joints",
+                self.path, f"no {what} matches joint {joint!r}; prefixes present: {[i.prefix for i in items]}", key=key
             )
         return best
 
+    def transmission_for(self, joint: str) -> Transmission:
+        """The transmission whose prefix is the longest match of ``joint``."""
+        return self._longest_prefix(self.transmissions, joint, "transmission", "transmission.joints")
+
     def servo_for(self, joint: str) -> Servo:
         """The servo whose prefix is the longest match of ``joint``."""
-        best = None
-        for s in self.servos:
-            if joint.startswith(s.prefix) and (best is None or len(s.prefix) > len(best.prefix)):
-                best = s
-        if best is None:
-            raise DescriptionError(
-                self.path,
-                f"no servo matches joint {joint!r}; prefixes present: {[s.prefix for s in self.servos]}",
-                key="mujoco.servos",
-            )
-        return best
+        return self._longest_prefix(self.servos, joint, "servo", "mujoco.servos")
 
     # ------------------------------------------------------------------ pinocchio
     def to_urdf(self) -> str:
