@@ -51,12 +51,17 @@ def stacks_dirs() -> list[Path]:
     return _search_dirs("WBQP_STACKS_PATH", "tasks", "_stacks")
 
 
-def available_stacks() -> list[str]:
-    """Names of the stack files that :func:`wbqp.load_stack` finds by name."""
+def _is_scenario(path: Path) -> bool:
+    """A scenario file (``scenario:`` at the top level) rather than a stack file."""
+    return any(line.startswith("scenario:") for line in path.read_text().splitlines())
+
+
+def available_stacks(scenarios: bool = False) -> list[str]:
+    """Names of the stack files (or, with ``scenarios``, the scenario files) found by name in ``tasks/``."""
     names: list[str] = []
     for d in stacks_dirs():
         for f in sorted(d.glob("*.yaml")):
-            if f.stem not in names:
+            if f.stem not in names and _is_scenario(f) == scenarios:
                 names.append(f.stem)
     return names
 

@@ -1,4 +1,4 @@
-"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``."""
+"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``, ``wbqp run SCENARIO --out DIR``."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .errors import WbqpError
+from .errors import InvalidInput, WbqpError
 
 
 def _model_summary(target: str) -> str:
@@ -61,6 +61,17 @@ def _stack_summary(target: str) -> str:
                       repr(stack), "", "after one tick at home:", str(ctrl.report())])
 
 
+def _run_scenario(target: str, out: str, time_scale: float) -> str:
+    import json
+
+    from .scenarios import run_scenario
+
+    if not (0 < time_scale <= 10):
+        raise InvalidInput(f"--time-scale must be in (0, 10], got {time_scale}")
+    result = run_scenario(target, out=out, time_scale=time_scale, progress=True)
+    return json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wbqp", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
@@ -69,6 +80,11 @@ def main(argv: list[str] | None = None) -> int:
     p_model.add_argument("robot", help="robot name (robots/<name>), robot.yaml path or URDF path")
     p_stack = sub.add_parser("stack", help="check a stack file: load it, run one tick at home, print its status")
     p_stack.add_argument("stack", help="stack-file name (tasks/<name>.yaml) or path")
+    p_run = sub.add_parser("run", help="run a scenario on the series-elastic MuJoCo model; write metrics.json and plots")
+    p_run.add_argument("scenario", help="scenario-file name (tasks/<name>.yaml) or path")
+    p_run.add_argument("--out", required=True, help="output directory (created)")
+    p_run.add_argument("--time-scale", type=float, default=1.0,
+                       help="scale every hold and duration (e.g. 0.25 for a quick look); default 1")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
@@ -76,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
             print(_model_summary(args.robot))
         elif args.command == "stack":
             print(_stack_summary(args.stack))
+        elif args.command == "run":
+            print(_run_scenario(args.scenario, args.out, args.time_scale))
     except WbqpError as exc:
         print(f"wbqp: error: {exc}", file=sys.stderr)
         return 2

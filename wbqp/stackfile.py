@@ -94,6 +94,9 @@ def load_stack(path, robot=None) -> Stack:
         raise StackFileError(path, f"not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise StackFileError(path, f"a stack file is a mapping with keys {', '.join(_TOP_KEYS)}; got {type(data).__name__}")
+    if "scenario" in data:
+        raise StackFileError(path, "this is a scenario file, not a stack file: run it with `wbqp run` "
+                             "(wbqp.scenarios.run_scenario)", key="scenario")
     for key in data:
         if key not in _TOP_KEYS:
             raise StackFileError(path, f"unknown key; valid keys (closest first): {_valid(key, _TOP_KEYS)}", key=str(key))

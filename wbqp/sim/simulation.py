@@ -31,14 +31,15 @@ class SeaSimulation:
     """The robot's SEA scene stepped with the centralised and decentralised controllers (module docstring)."""
 
     def __init__(self, robot, *, centralised: bool = True, contacts=None, gravity_method: str = "qr",
-                 motor_bandwidth_hz: float = 20.0, damping_ratio: float = 1.0, integral_hz: float = 2.0):
+                 motor_bandwidth_hz: float = 20.0, damping_ratio: float = 1.0, integral_hz: float = 2.0,
+                 transmission: SeriesElastic | None = None):
         import mujoco
 
         self.robot = robot
         self.centralised = bool(centralised)
         self.contacts = list(robot.wheel_frames if contacts is None else contacts)
         self.gravity_method = gravity_method
-        self.sea = SeriesElastic.from_robot(robot)
+        self.sea = transmission or SeriesElastic.from_robot(robot)  # the centralised controller uses the same K_t
         self.scene = build_scene(robot, self.sea)
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)

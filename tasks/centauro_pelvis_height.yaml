@@ -1,0 +1,10 @@
+# Scenario (report §2.6.1, Figs. 4-6): pelvis height steps from home down to 0.40 m and
+# back, on the series-elastic MuJoCo model, with and without the centralised controller.
+# Run: wbqp run centauro_pelvis_height --out results/pelvis. Schema: docs/scenarios.md.
+scenario: pelvis_height
+stack: centauro_pelvis
+pelvis_gain: 2.0          # 1/s: the steps are followed with a 0.5 s time constant
+steps: [0.65, 0.55, 0.50, 0.45, 0.40, 0.71885]   # m
+hold: 4.0                 # s per step
+modes: [with_centralised, without_centralised]
+sim: {gravity_method: qr}

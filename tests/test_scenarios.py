@@ -1,0 +1,61 @@
+"""Short versions of the shipped scenarios on the series-elastic model: the physical outcome is asserted."""
+
+from __future__ import annotations
+
+import json
+import logging
+
+import pytest
+import yaml
+
+import wbqp
+from wbqp.scenarios import load_scenario, run_scenario
+
+log = logging.getLogger(__name__)
+
+
+def test_com_circle_short(robot, tmp_path):
+    """A third of a turn (3.3 s) of the 12 cm circle: tracked within 1 cm, contacts held, upright, plots written."""
+    result = run_scenario("centauro_com_circle", robot, out=tmp_path, time_scale=0.33)
+    m = result.metrics["with_centralised"]
+    log.info("CoM circle (short): %s", m)
+    assert m["upright"] and m["com_error_rms_m"] < 0.01 and m["contact_slip_max_m"] < 0.01
+    assert (tmp_path / "com_circle.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "metrics.json").read_text())["with_centralised"]["upright"]
+
+
+def test_pelvis_height_short(robot, tmp_path):
+    """Two steps (0.55 m, 0.45 m, 3 s each) in both modes: held, motors tracking, the link side deflected."""
+    path = tmp_path / "short.yaml"
+    data = yaml.safe_load(open(wbqp._paths.find_stack("centauro_pelvis_height")).read())
+    data.update(steps=[0.55, 0.45], hold=3.0)
+    path.write_text(yaml.safe_dump(data))
+    result = run_scenario(path, robot, out=tmp_path)
+    log.info("pelvis (short): %s", {k: {kk: v[kk] for kk in v if kk != "steps"} for k, v in result.metrics.items()})
+    for mode, m in result.metrics.items():
+        assert not m["fell"] and m["lowest_height_held_m"] == 0.45, (mode, m)
+        assert abs(m["knee_motor_error_steady_rad"]) < 1e-3  # the motor side tracks θ_d
+        assert abs(m["knee_link_error_steady_rad"]) > 1e-4  # the elastic transmission deflects
+    assert (tmp_path / "knee_errors.png").is_file() and (tmp_path / "pelvis_height.png").is_file()
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d.update(scenario="walk"), "unknown scenario 'walk'"),
+    (lambda d: d.update(steps=[0.05]), "steps must be a list of pelvis heights"),
+    (lambda d: d.pop("hold"), "missing 'hold'"),
+    (lambda d: d.update(modes=["centralised"]), "modes must be a list"),
+    (lambda d: d.update(sim={"kp": 1}), "sim is a mapping"),
+    (lambda d: d.update(extra=1), "unknown keys \\['extra'\\]"),
+])
+def test_bad_scenario_files(tmp_path, edit, match):
+    data = yaml.safe_load(open(wbqp._paths.find_stack("centauro_pelvis_height")).read())
+    edit(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(wbqp.StackFileError, match=match):
+        load_scenario(path)
+
+
+def test_a_scenario_file_is_not_a_stack_file(robot):
+    with pytest.raises(wbqp.StackFileError, match="this is a scenario file"):
+        wbqp.load_stack("centauro_com_circle", robot)
