@@ -24,18 +24,26 @@ def test_com_circle_short(robot, tmp_path):
     assert json.loads((tmp_path / "metrics.json").read_text())["with_centralised"]["upright"]
 
 
-def test_pelvis_height_short(robot, tmp_path):
-    """Two steps (0.55 m, 0.45 m, 3 s each) in both modes: held, motors tracking, the link side deflected."""
+def test_pelvis_height_short_reproduces_the_report(robot, tmp_path):
+    """Steps 0.50 → 0.45 → 0.40 m (4 s each) at the shipped scenario's stiffness, both modes.
+
+    The report's finding: without the centralised controller the 0.40 m step is not held
+    (the link side sags although the motor side tracks), with it 0.40 m is held and the
+    link-side knee error is near zero.
+    """
     path = tmp_path / "short.yaml"
     data = yaml.safe_load(open(wbqp._paths.find_stack("centauro_pelvis_height")).read())
-    data.update(steps=[0.55, 0.45], hold=3.0)
+    data.update(steps=[0.50, 0.45, 0.40], hold=4.0)
     path.write_text(yaml.safe_dump(data))
     result = run_scenario(path, robot, out=tmp_path)
-    log.info("pelvis (short): %s", {k: {kk: v[kk] for kk in v if kk != "steps"} for k, v in result.metrics.items()})
-    for mode, m in result.metrics.items():
-        assert not m["fell"] and m["lowest_height_held_m"] == 0.45, (mode, m)
-        assert abs(m["knee_motor_error_steady_rad"]) < 1e-3  # the motor side tracks θ_d
-        assert abs(m["knee_link_error_steady_rad"]) > 1e-4  # the elastic transmission deflects
+    with_c, without = result.metrics["with_centralised"], result.metrics["without_centralised"]
+    log.info("pelvis (short): with %s; without %s",
+             {k: with_c[k] for k in with_c if k != "steps"}, {k: without[k] for k in without if k != "steps"})
+    assert not with_c["fell"] and not without["fell"]
+    assert with_c["lowest_height_held_m"] == 0.40 and without["lowest_height_held_m"] == 0.45
+    assert abs(with_c["knee_link_error_steady_rad"]) < 1e-4  # the link holds its reference
+    assert abs(without["knee_link_error_steady_rad"]) > 2e-3  # the link sags ...
+    assert abs(without["knee_motor_error_steady_rad"]) < 1e-4  # ... while the motor side tracks
     assert (tmp_path / "knee_errors.png").is_file() and (tmp_path / "pelvis_height.png").is_file()
 
 
