@@ -33,3 +33,15 @@ def test_stack_command_checks_a_stack_file(capsys):
     assert "contacts / (com + pelvis) / posture << joint_limits + velocity_limits" in out and "level costs" in out
     assert main(["stack", "no_such_stack"]) == 2
     assert "centauro_balance" in capsys.readouterr().err
+
+
+def test_run_command_writes_metrics_and_plots(tmp_path, capsys):
+    import json
+
+    from wbqp.cli import main
+
+    assert main(["run", "centauro_com_circle", "--out", str(tmp_path), "--time-scale", "0.1"]) == 0
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["kind"] == "com_circle" and metrics["with_centralised"]["upright"]
+    assert (tmp_path / "com_circle.png").is_file() and "metrics.json" in capsys.readouterr().out
+    assert main(["run", "centauro_com_circle", "--out", str(tmp_path), "--time-scale", "0"]) == 2

@@ -32,7 +32,7 @@ def test_pelvis_height_short_reproduces_the_report(robot, tmp_path):
     link-side knee error is near zero.
     """
     path = tmp_path / "short.yaml"
-    data = yaml.safe_load(open(wbqp._paths.find_stack("centauro_pelvis_height")).read())
+    data = yaml.safe_load(wbqp._paths.find_stack("centauro_pelvis_height").read_text())
     data.update(steps=[0.50, 0.45, 0.40], hold=4.0)
     path.write_text(yaml.safe_dump(data))
     result = run_scenario(path, robot, out=tmp_path)
@@ -56,7 +56,7 @@ def test_pelvis_height_short_reproduces_the_report(robot, tmp_path):
     (lambda d: d.update(extra=1), "unknown keys \\['extra'\\]"),
 ])
 def test_bad_scenario_files(tmp_path, edit, match):
-    data = yaml.safe_load(open(wbqp._paths.find_stack("centauro_pelvis_height")).read())
+    data = yaml.safe_load(wbqp._paths.find_stack("centauro_pelvis_height").read_text())
     edit(data)
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))

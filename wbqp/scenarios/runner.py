@@ -78,7 +78,7 @@ def load_scenario(path) -> Scenario:
         raise StackFileError(path, f"unknown scenario {kind!r}; scenarios: {sorted(_KEYS)}", key="scenario")
     unknown = set(data) - _KEYS[kind]
     if unknown:
-        raise StackFileError(path, f"unknown keys {sorted(unknown)}; valid keys: {sorted(_KEYS[kind])}", key=sorted(unknown)[0])
+        raise StackFileError(path, f"unknown keys {sorted(unknown)}; valid keys: {sorted(_KEYS[kind])}", key=min(unknown))
     modes = data.get("modes", list(MODES))
     if not isinstance(modes, list) or not modes or any(m not in MODES for m in modes):
         raise StackFileError(path, f"modes must be a list of {list(MODES)}, got {modes!r}", key="modes")
