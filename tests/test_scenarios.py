@@ -54,6 +54,12 @@ def test_pelvis_height_short_reproduces_the_report(robot, tmp_path):
     (lambda d: d.update(modes=["centralised"]), "modes must be a list"),
     (lambda d: d.update(sim={"kp": 1}), "sim is a mapping"),
     (lambda d: d.update(extra=1), "unknown keys \\['extra'\\]"),
+    (lambda d: d.pop("stack"), "missing 'stack'"),
+    (lambda d: d.update(modes=["with_centralised", "with_centralised"]), "distinct"),
+    (lambda d: d.update(steps=[True]), "steps must be"),
+    (lambda d: d.update(sim={"stiffness_scale": 0}), "sim.stiffness_scale must be a positive number"),
+    (lambda d: d.update(sim={"motor_bandwidth_hz": "x"}), "must be a positive number"),
+    (lambda d: d.update(sim={"gravity_method": "svd"}), "gravity_method must be"),
 ])
 def test_bad_scenario_files(tmp_path, edit, match):
     data = yaml.safe_load(wbqp._paths.find_stack("centauro_pelvis_height").read_text())
@@ -67,3 +73,10 @@ def test_bad_scenario_files(tmp_path, edit, match):
 def test_a_scenario_file_is_not_a_stack_file(robot):
     with pytest.raises(wbqp.StackFileError, match="this is a scenario file"):
         wbqp.load_stack("centauro_com_circle", robot)
+
+
+def test_too_short_runs_are_refused(robot):
+    with pytest.raises(wbqp.InvalidInput, match="shorter than the 2 s"):
+        run_scenario("centauro_pelvis_height", robot, time_scale=0.25)
+    with pytest.raises(wbqp.InvalidInput, match="time_scale must be a positive number"):
+        run_scenario("centauro_com_circle", robot, time_scale=0)

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .errors import InvalidInput, WbqpError
+from .errors import WbqpError
 
 
 def _model_summary(target: str) -> str:
@@ -66,8 +66,6 @@ def _run_scenario(target: str, out: str, time_scale: float) -> str:
 
     from .scenarios import run_scenario
 
-    if not (0 < time_scale <= 10):
-        raise InvalidInput(f"--time-scale must be in (0, 10], got {time_scale}")
     result = run_scenario(target, out=out, time_scale=time_scale, progress=True)
     return json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png"
 

@@ -17,12 +17,13 @@ def write(result, out: Path) -> list[Path]:
         fig, axes = plt.subplots(2, len(modes), figsize=(6 * len(modes), 6), squeeze=False, sharex="col")
         for c, mode in enumerate(modes):
             s = result.series[mode]
-            axes[0, c].plot(s["t"], s["z_ref"], "k--", label="reference")
+            axes[0, c].plot(s["t"], s["z_ref"], "k--", label="step reference")
+            axes[0, c].plot(s["t"], s["z_des"], "k:", label="desired (IK q_d)")
             axes[0, c].plot(s["t"], s["z"], label="executed")
             axes[0, c].set(title=f"pelvis height [{mode}] (report Fig. 5)", ylabel="m")
             axes[0, c].legend()
-            axes[1, c].plot(s["t"], s["z"] - s["z_ref"])
-            axes[1, c].set(xlabel="s", ylabel="height error [m]")
+            axes[1, c].plot(s["t"], s["z"] - s["z_des"])
+            axes[1, c].set(xlabel="s", ylabel="executed − desired [m]")
         paths.append(_save(fig, out / "pelvis_height.png"))
         fig, axes = plt.subplots(1, len(modes), figsize=(6 * len(modes), 3.5), squeeze=False)
         for c, mode in enumerate(modes):

@@ -9,10 +9,10 @@ controllers, and steps MuJoCo. Every tick logs the references and the measured s
 Scenario kinds (``scenario:``):
 
 * ``pelvis_height`` — pelvis height steps (``steps`` [m], each held ``hold`` [s]); metrics
-  per mode: ``lowest_height_held_m`` (the lowest step whose last 2 s — the last half of a
-  shorter hold — stay within 1 cm of the reference with the robot upright), ``knee_link_error_steady_rad`` and
-  ``knee_motor_error_steady_rad`` (front-left knee, mean over the last second of that hold:
-  link q − q_d, motor θ − θ_d), ``fell``;
+  per mode: ``lowest_height_held_m`` (the lowest step whose last 2 s stay within 1 cm of
+  the reference with the robot upright; holds shorter than 2 s are refused), ``knee_link_error_steady_rad`` and
+  ``knee_motor_error_steady_rad`` (front-left knee, signed mean over the last second of that
+  hold: link q − q_d, motor θ − θ_d; ``steps`` has them for every step), ``fell``;
 * ``com_circle`` — the CoM along a circle of ``radius`` [m] and ``period`` [s] at constant
   height for ``duration`` [s]; metrics: ``com_error_rms_m``, ``com_error_max_m``,
   ``contact_slip_max_m`` (the wheels' contact points, horizontal), ``upright``.
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..errors import StackFileError
+from ..errors import InvalidInput, StackFileError
 from ..stackfile import load_stack
 
 log = logging.getLogger(__name__)
@@ -79,12 +79,20 @@ def load_scenario(path) -> Scenario:
     unknown = set(data) - _KEYS[kind]
     if unknown:
         raise StackFileError(path, f"unknown keys {sorted(unknown)}; valid keys: {sorted(_KEYS[kind])}", key=min(unknown))
+    if not isinstance(data.get("stack"), str) or not data["stack"]:
+        raise StackFileError(path, "missing 'stack': the stack file the scenario runs", key="stack")
     modes = data.get("modes", list(MODES))
-    if not isinstance(modes, list) or not modes or any(m not in MODES for m in modes):
-        raise StackFileError(path, f"modes must be a list of {list(MODES)}, got {modes!r}", key="modes")
+    if not isinstance(modes, list) or not modes or any(m not in MODES for m in modes) or len(set(modes)) != len(modes):
+        raise StackFileError(path, f"modes must be a list of distinct names among {list(MODES)}, got {modes!r}", key="modes")
     sim = data.get("sim") or {}
     if not isinstance(sim, dict) or set(sim) - _SIM_KEYS:
         raise StackFileError(path, f"sim is a mapping with keys among {sorted(_SIM_KEYS)}, got {sim!r}", key="sim")
+    for key, value in sim.items():
+        if key == "gravity_method":
+            if value not in ("qr", "force-distribution"):
+                raise StackFileError(path, f"gravity_method must be 'qr' or 'force-distribution', got {value!r}", key="sim")
+        elif not _positive(value):
+            raise StackFileError(path, f"sim.{key} must be a positive number, got {value!r}", key="sim")
     params = {k: v for k, v in data.items() if k not in ("scenario", "stack", "description", "modes", "sim")}
     required = {"pelvis_height": ("steps", "hold"), "com_circle": ("radius", "period", "duration")}[kind]
     for key in required:
@@ -92,12 +100,19 @@ def load_scenario(path) -> Scenario:
             raise StackFileError(path, f"missing {key!r} for a {kind} scenario", key=key)
     if kind == "pelvis_height":
         steps = params["steps"]
-        if not isinstance(steps, list) or not steps or not all(isinstance(z, (int, float)) and 0.1 < z < 1.5 for z in steps):
+        if not isinstance(steps, list) or not steps or not all(_positive(z) and 0.1 < z < 1.5 for z in steps):
             raise StackFileError(path, f"steps must be a list of pelvis heights in m (0.1, 1.5), got {steps!r}", key="steps")
     for key in ("hold", "radius", "period", "duration", "pelvis_gain"):
-        if key in params and not (isinstance(params[key], (int, float)) and params[key] > 0):
+        if key in params and not _positive(params[key]):
             raise StackFileError(path, f"{key} must be a positive number", key=key)
     return Scenario(path, kind, str(data.get("stack", "")), modes, sim, params)
+
+
+def _positive(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value > 0
+
+
+HELD_WINDOW = 2.0  # s: a step is held when the last 2 s of its hold stay within 1 cm
 
 
 def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: float = 1.0,
@@ -109,11 +124,19 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
     from ..robot import load_robot
 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if not _positive(time_scale):
+        raise InvalidInput(f"time_scale must be a positive number, got {time_scale!r}")
+    if sc.kind == "pelvis_height" and sc.params["hold"] * time_scale < HELD_WINDOW:
+        raise InvalidInput(f"{sc.path}: hold × time_scale = {sc.params['hold'] * time_scale:g} s is shorter than the "
+                           f"{HELD_WINDOW:g} s over which a step must be held")
+    if sc.kind == "com_circle" and sc.params["duration"] * time_scale < 0.1:
+        raise InvalidInput(f"{sc.path}: duration × time_scale must be at least 0.1 s")
     robot = robot or load_robot("centauro")
     metrics, series = {}, {}
     for mode in sc.modes:
         run = _PelvisRun if sc.kind == "pelvis_height" else _CircleRun
         metrics[mode], series[mode] = run(robot, sc, mode, time_scale, progress).execute()
+    metrics = {"time_scale": time_scale, **metrics}
     result = ScenarioResult(sc, metrics, series)
     if out is not None:
         write_outputs(result, Path(out))
@@ -189,7 +212,7 @@ class _PelvisRun(_Run):
                     self.record(t=self.sim.time, z_ref=z, z_des=float(self.q_d[2]), z=zm, knee_link=le, knee_motor=me)
                 up = self.upright()
                 fell = fell or not up
-                last2 = np.array(zs[-round(min(2.0, hold / 2) / self.sim.dt):])
+                last2 = np.array(zs[-round(HELD_WINDOW / self.sim.dt):])
                 last1 = slice(-round(min(1.0, hold) / self.sim.dt), None)
                 ok = up and bool(np.all(np.abs(last2 - z) < 0.01))
                 held.append((z, ok, float(np.mean(link[last1])), float(np.mean(motor[last1]))))
