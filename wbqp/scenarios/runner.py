@@ -192,8 +192,6 @@ class _PelvisRun(_Run):
         hold = float(p["hold"]) * self.scale
         n_hold = round(hold / self.sim.dt)
         knee_e = self.sim.scene.joints.index("knee_pitch_1")
-        knee_a = self.robot.actuated_joint_names.index("knee_pitch_1")
-        from ..control.sea import actuated_positions
 
         steps, held, fell = [float(z) for z in p["steps"]], [], False
         with self.bar(n_hold * len(steps)) as bar:
@@ -206,7 +204,7 @@ class _PelvisRun(_Run):
                     self.tick()
                     bar.update()
                     zm = float(self.sim.data.qpos[2])
-                    le = self.sim.link_positions()[knee_e] - actuated_positions(self.robot, self.q_d)[knee_a]
+                    le = self.sim.link_positions()[knee_e] - self.sim.q_d_elastic[knee_e]
                     me = self.sim.motor_positions()[knee_e] - self.sim.theta_d[knee_e]
                     zs.append(zm), link.append(le), motor.append(me)
                     self.record(t=self.sim.time, z_ref=z, z_des=float(self.q_d[2]), z=zm, knee_link=le, knee_motor=me)

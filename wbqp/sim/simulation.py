@@ -52,6 +52,7 @@ class SeaSimulation:
         B = self.sea.motor_inertia[self._elastic]
         w, wi = 2 * np.pi * motor_bandwidth_hz, 2 * np.pi * integral_hz
         self.kp, self.kd, self.ki = B * w**2, 2 * damping_ratio * B * w, B * w**2 * wi
+        self._effort = np.where(np.isfinite(self.scene.effort), self.scene.effort, np.inf)  # N m
         if np.any(self.kd >= 2 * np.maximum(B, 1e-12) / self.dt):
             raise InvalidInput("motor kd ≥ 2·B_m/dt: the explicit motor PD would be unstable; lower the bandwidth")
         self.reset()
@@ -71,6 +72,7 @@ class SeaSimulation:
         self.data.qpos[self.scene.motor_qpos] = theta
         self._integral = np.zeros(len(self.scene.joints))
         self.theta_d = theta.copy()
+        self.q_d_elastic = q_act.copy()
         self.tau_g = np.zeros(len(self.scene.joints))
         mujoco.mj_forward(self.model, self.data)
 
@@ -106,12 +108,13 @@ class SeaSimulation:
             self.tau_g = self._tau_g(self.measured_q())
         else:
             self.tau_g[:] = 0.0
-        self.theta_d = qd_act[self._elastic] + self.tau_g / self.stiffness  # eq. 15 (θ_d = q_d when off)
+        self.q_d_elastic = qd_act[self._elastic]  # rad, the link references, ordered as scene.joints
+        self.theta_d = self.q_d_elastic + self.tau_g / self.stiffness  # eq. 15 (θ_d = q_d when off)
         theta = self.data.qpos[self.scene.motor_qpos]
         theta_dot = self.data.qvel[self.scene.motor_dof]
         e = self.theta_d - theta
         self._integral += e * self.dt
-        effort = np.where(np.isfinite(self.scene.effort), self.scene.effort, np.inf)
+        effort = self._effort
         self._integral = np.clip(self._integral, -effort / np.maximum(self.ki, 1e-12), effort / np.maximum(self.ki, 1e-12))
         tau_m = self.kp * e + self.kd * (vd_act[self._elastic] - theta_dot) + self.ki * self._integral
         self.data.ctrl[self.scene.motor_actuator] = np.clip(tau_m, -effort, effort)
