@@ -63,7 +63,9 @@ def _stack_summary(target: str) -> str:
 
 def _run_scenario(target: str, out: str, time_scale: float) -> str:
     import json
+    import os
 
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames on a headless machine (read when mujoco loads GL)
     from .scenarios import run_scenario
 
     result = run_scenario(target, out=out, time_scale=time_scale, progress=True)

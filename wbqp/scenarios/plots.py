@@ -55,3 +55,43 @@ def _save(fig, path: Path) -> Path:
 
     plt.close(fig)
     return path
+
+
+def render_frames(result, out: Path, width: int = 640, height: int = 480) -> list[Path]:
+    """Offscreen snapshots (PNG) of the run, where MuJoCo can render (``MUJOCO_GL=egl``; ``wbqp run`` sets it).
+
+    Returns the files written; logs a warning and returns [] when no offscreen GL is available.
+    """
+    import logging
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import mujoco
+
+    paths = []
+    for mode, (model, frames) in result.frames.items():
+        if not frames:
+            continue
+        try:
+            renderer = mujoco.Renderer(model, height, width)
+        except Exception as exc:  # no offscreen GL context (glfw without a display, no EGL/OSMesa)
+            logging.getLogger(__name__).warning("no frames rendered (offscreen GL unavailable: %s); "
+                                                "set MUJOCO_GL=egl before importing mujoco", exc)
+            return []
+        data = mujoco.MjData(model)
+        camera = mujoco.MjvCamera()
+        camera.azimuth, camera.elevation, camera.distance = 135.0, -15.0, 2.6
+        fig, axes = plt.subplots(1, len(frames), figsize=(3.2 * len(frames), 2.8), squeeze=False)
+        for ax, (label, qpos) in zip(axes[0], frames):
+            data.qpos[:] = qpos
+            mujoco.mj_forward(model, data)
+            camera.lookat[:] = [data.qpos[0], data.qpos[1], 0.45]
+            renderer.update_scene(data, camera)
+            ax.imshow(renderer.render())
+            ax.set_title(label, fontsize=7)
+            ax.axis("off")
+        renderer.close()
+        paths.append(_save(fig, out / f"frames_{mode}.png"))
+    return paths

@@ -60,6 +60,7 @@ class ScenarioResult:
     scenario: Scenario
     metrics: dict
     series: dict = field(default_factory=dict)
+    frames: dict = field(default_factory=dict)  # mode → (mujoco.MjModel, [(label, qpos)]) for rendering
 
 
 def load_scenario(path) -> Scenario:
@@ -132,12 +133,13 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
     if sc.kind == "com_circle" and sc.params["duration"] * time_scale < 0.1:
         raise InvalidInput(f"{sc.path}: duration × time_scale must be at least 0.1 s")
     robot = robot or load_robot("centauro")
-    metrics, series = {}, {}
+    metrics, series, frames = {}, {}, {}
     for mode in sc.modes:
-        run = _PelvisRun if sc.kind == "pelvis_height" else _CircleRun
-        metrics[mode], series[mode] = run(robot, sc, mode, time_scale, progress).execute()
+        run = (_PelvisRun if sc.kind == "pelvis_height" else _CircleRun)(robot, sc, mode, time_scale, progress)
+        metrics[mode], series[mode] = run.execute()
+        frames[mode] = (run.sim.model, run.frames)
     metrics = {"time_scale": time_scale, **metrics}
-    result = ScenarioResult(sc, metrics, series)
+    result = ScenarioResult(sc, metrics, series, frames)
     if out is not None:
         write_outputs(result, Path(out))
     return result
@@ -165,6 +167,10 @@ class _Run:
         self.sim = SeaSimulation(robot, centralised=(mode == "with_centralised"), transmission=transmission, **sim_opts)
         self.q_d = robot.home()
         self.log: dict[str, list] = {}
+        self.frames: list[tuple[str, np.ndarray]] = []  # (label, MuJoCo qpos) snapshots
+
+    def snapshot(self, label: str) -> None:
+        self.frames.append((label, np.array(self.sim.data.qpos)))
 
     def record(self, **values) -> None:
         for k, v in values.items():
@@ -208,6 +214,7 @@ class _PelvisRun(_Run):
                     me = self.sim.motor_positions()[knee_e] - self.sim.theta_d[knee_e]
                     zs.append(zm), link.append(le), motor.append(me)
                     self.record(t=self.sim.time, z_ref=z, z_des=float(self.q_d[2]), z=zm, knee_link=le, knee_motor=me)
+                self.snapshot(f"{self.mode}, pelvis reference {z:.2f} m, t = {self.sim.time:.1f} s")
                 up = self.upright()
                 fell = fell or not up
                 last2 = np.array(zs[-round(HELD_WINDOW / self.sim.dt):])
@@ -256,6 +263,8 @@ class _CircleRun(_Run):
                 slip = float(np.linalg.norm(self.robot.contact_points(q)[:, :2] - p0, axis=1).max())
                 self.record(t=self.sim.time, com_ref_x=ref[0], com_ref_y=ref[1], com_x=com[0], com_y=com[1],
                             com_z=com[2], com_error=float(np.linalg.norm(com - ref)), slip=slip)
+                if (k + 1) % max(1, n // 4) == 0:
+                    self.snapshot(f"{self.mode}, t = {self.sim.time:.1f} s")
                 if k % 500 == 0 and not self.upright():
                     upright = False
                     break
@@ -273,5 +282,6 @@ def write_outputs(result: ScenarioResult, out: Path) -> None:
     from . import plots
 
     plots.write(result, out)
+    plots.render_frames(result, out)
     log.info("wrote %s", out)
 
