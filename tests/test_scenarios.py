@@ -80,3 +80,20 @@ def test_too_short_runs_are_refused(robot):
         run_scenario("centauro_pelvis_height", robot, time_scale=0.25)
     with pytest.raises(wbqp.InvalidInput, match="time_scale must be a positive number"):
         run_scenario("centauro_com_circle", robot, time_scale=0)
+
+
+def test_frames_are_rendered_with_egl_in_a_fresh_process(tmp_path):
+    """`wbqp run` selects EGL before MuJoCo is imported and writes the frames (in-process tests keep glfw and skip)."""
+    import os
+    import subprocess
+    import sys
+
+    probe = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
+             "r = mujoco.Renderer(m, 8, 8); r.update_scene(mujoco.MjData(m)); r.render()")
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    if subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, check=False).returncode != 0:
+        pytest.skip("MuJoCo cannot render offscreen with EGL on this machine")
+    out = subprocess.run([sys.executable, "-m", "wbqp.cli", "run", "centauro_com_circle", "--out", str(tmp_path),
+                          "--time-scale", "0.05"], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert (tmp_path / "frames_with_centralised.png").stat().st_size > 10_000

@@ -65,7 +65,7 @@ def _run_scenario(target: str, out: str, time_scale: float) -> str:
     import json
     import os
 
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames on a headless machine (read when mujoco loads GL)
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames on a headless machine (read when mujoco is imported)
     from .scenarios import run_scenario
 
     result = run_scenario(target, out=out, time_scale=time_scale, progress=True)

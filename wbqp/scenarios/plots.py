@@ -60,7 +60,7 @@ def _save(fig, path: Path) -> Path:
 def render_frames(result, out: Path, width: int = 640, height: int = 480) -> list[Path]:
     """Offscreen snapshots (PNG) of the run, where MuJoCo can render (``MUJOCO_GL=egl``; ``wbqp run`` sets it).
 
-    Returns the files written; logs a warning and returns [] when no offscreen GL is available.
+    Returns the files written; [] (logged) when MuJoCo's GL backend is not a headless one.
     """
     import logging
 
@@ -70,15 +70,21 @@ def render_frames(result, out: Path, width: int = 640, height: int = 480) -> lis
     import matplotlib.pyplot as plt
     import mujoco
 
+    backend = getattr(mujoco.GLContext, "__module__", "")
+    if not backend.endswith((".egl", ".osmesa")):
+        # glfw (the default) needs a display, and without one MuJoCo aborts the process rather
+        # than raising: render only with a headless backend, chosen when mujoco was imported
+        logging.getLogger(__name__).info("no frames rendered: MuJoCo's GL backend is %s, not egl/osmesa "
+                                         "(set MUJOCO_GL=egl before mujoco is imported; `wbqp run` does)", backend)
+        return []
     paths = []
     for mode, (model, frames) in result.frames.items():
         if not frames:
             continue
         try:
             renderer = mujoco.Renderer(model, height, width)
-        except Exception as exc:  # no offscreen GL context (glfw without a display, no EGL/OSMesa)
-            logging.getLogger(__name__).warning("no frames rendered (offscreen GL unavailable: %s); "
-                                                "set MUJOCO_GL=egl before importing mujoco", exc)
+        except Exception as exc:  # the headless backend failed to make a context
+            logging.getLogger(__name__).warning("no frames rendered (offscreen GL unavailable: %s)", exc)
             return []
         data = mujoco.MjData(model)
         camera = mujoco.MjvCamera()
