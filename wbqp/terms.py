@@ -113,6 +113,17 @@ def joint_v_indices(robot, names: Iterable[str], key: str) -> list[int]:
     return out
 
 
+def actuated_joints(robot, joints, key: str = "joints") -> list[str]:
+    """``joints`` (None: every actuated joint) checked against the robot's actuated joints; errors name ``key``."""
+    names = list(robot.actuated_joint_names if joints is None else joints)
+    for j in names:
+        if j not in robot.actuated_joint_names:
+            exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
+            exc.key = key
+            raise exc
+    return names
+
+
 class Term:
     """Base of tasks and constraints (see the module docstring).
 

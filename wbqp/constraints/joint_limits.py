@@ -19,18 +19,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import InvalidInput, JointNotFound
-from ..terms import finite_float, register
+from ..terms import actuated_joints, finite_float, register
 from .base import Constraint
-
-
-def _joints(robot, joints, key: str = "joints") -> list[str]:
-    names = list(robot.actuated_joint_names if joints is None else joints)
-    for j in names:
-        if j not in robot.actuated_joint_names:
-            exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
-            exc.key = key
-            raise exc
-    return names
 
 
 def _selection(robot, v_idx) -> np.ndarray:
@@ -48,7 +38,7 @@ class JointPositionLimits(Constraint):
     def __init__(self, robot, name: str | None = "joint_limits", *, joints: Sequence[str] | None = None,
                  margin: float = 0.0, gain: float = 20.0, active: bool = True):
         super().__init__(robot, name, gain=gain, active=active)
-        names = _joints(robot, joints)
+        names = actuated_joints(robot, joints)
         lo_all, hi_all = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
         self.joints, self._q, v = [], [], []
         for j in names:
@@ -99,7 +89,7 @@ class JointVelocityLimits(Constraint):
     def __init__(self, robot, name: str | None = "velocity_limits", *, joints: Sequence[str] | None = None,
                  limits: Mapping[str, float] | None = None, scale: float = 1.0, active: bool = True):
         super().__init__(robot, name, gain=0.0, active=active)
-        names = _joints(robot, joints)
+        names = actuated_joints(robot, joints)
         limits = dict(limits or {})
         for j in limits:
             if j not in names:

@@ -11,8 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import InvalidInput, JointNotFound
-from ..terms import finite_vector, register
+from ..errors import InvalidInput
+from ..terms import actuated_joints, finite_vector, register
 from .base import Task
 
 
@@ -26,12 +26,7 @@ class JointVelocity(Task):
     def __init__(self, robot, name: str | None = "joint_velocity", *, joints: Sequence[str] | None = None,
                  indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
                  enabled_joints: Sequence[str] | None = None, active: bool = True):
-        self.joints = list(robot.actuated_joint_names if joints is None else joints)
-        for j in self.joints:
-            if j not in robot.actuated_joint_names:
-                exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
-                exc.key = "joints"
-                raise exc
+        self.joints = actuated_joints(robot, joints)
         self.dim = len(self.joints)
         self._S = np.zeros((self.dim, robot.nv))
         self._S[np.arange(self.dim), [robot.v_index(j) for j in self.joints]] = 1.0

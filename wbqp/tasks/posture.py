@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import JointNotFound
-from ..terms import finite_float, finite_vector, key_error, register
+from ..terms import actuated_joints, finite_float, finite_vector, key_error, register
 from .base import Task
 
 
@@ -28,13 +28,7 @@ class Posture(Task):
                  reference=None, joint_weights: Mapping[str, float] | None = None, gain=1.0,
                  indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
                  enabled_joints: Sequence[str] | None = None, active: bool = True):
-        self.joints = list(robot.actuated_joint_names if joints is None else joints)
-        valid = set(robot.actuated_joint_names)
-        for j in self.joints:
-            if j not in valid:
-                exc = JointNotFound(j, robot.actuated_joint_names, context=f"the actuated joints of {robot.name!r}")
-                exc.key = "joints"
-                raise exc
+        self.joints = actuated_joints(robot, joints)
         self.dim = len(self.joints)
         self._v = np.array([robot.v_index(j) for j in self.joints], dtype=int)
         self._S = np.zeros((self.dim, robot.nv))
