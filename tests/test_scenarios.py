@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 
+import numpy as np
 import pytest
 import yaml
 
@@ -97,3 +98,65 @@ def test_frames_are_rendered_with_egl_in_a_fresh_process(tmp_path):
                           "--time-scale", "0.05"], capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr[-2000:]
     assert (tmp_path / "frames_with_centralised.png").stat().st_size > 10_000
+
+
+def test_wheeled_straight_drive_in_mujoco(robot, tmp_path):
+    """1 m straight ahead on the series-elastic model: lateral drift < 2 cm, heading drift < 2°, wheels down."""
+    result = run_scenario("centauro_wheeled_straight", robot, out=tmp_path)
+    for mode in ("with_centralised", "kinematic"):
+        m = result.metrics[mode]
+        drive = m["steps"][0]
+        log.info("straight [%s]: final %s, pelvis max %.2e m", mode, drive["final"], drive["pelvis_error_max_m"])
+        assert abs(drive["final"]["across_m"]) < 0.02 and abs(np.degrees(drive["final"]["heading_rad"])) < 2.0
+        assert abs(m["final_lateral_error_m"]) < 0.02 and abs(m["final_heading_error_deg"]) < 2.0
+        assert m["all_wheels_in_contact"] and m["upright"]
+    assert result.series["with_centralised"]["x"][-1] == pytest.approx(1.0625, abs=0.01)  # 1 m + the 6 cm stop
+    assert (tmp_path / "pelvis_path.png").is_file() and (tmp_path / "wheel_errors.png").is_file()
+
+
+def test_wheeled_circle_short_every_step(robot, tmp_path):
+    """The 2 m circle at a tenth of each step's quarter turn: every velocity step run, wheels down,
+    kinematic pelvis error < 1 cm at every step, metrics per step written."""
+    result = run_scenario("centauro_wheeled_circle", robot, out=tmp_path, time_scale=0.1)
+    omegas = [0.05, 0.15, 0.25, 0.35, 0.45, 0.55]
+    for mode in ("with_centralised", "kinematic"):
+        m = result.metrics[mode]
+        assert [s["omega_rad_s"] for s in m["steps"]] == omegas
+        assert m["all_wheels_in_contact"] and m["upright"]
+        assert m["max_steering_rate_rad_s"] <= 2.0 + 1e-6
+        log.info("circle short [%s]: %s", mode, [(s["omega_rad_s"], round(s["pelvis_error_max_m"], 5)) for s in m["steps"]])
+    assert all(s["pelvis_error_max_m"] < 0.01 for s in result.metrics["kinematic"]["steps"])
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(saved["kinematic"]["steps"][0]) >= {"omega_rad_s", "pelvis_error_rms_m", "pelvis_error_max_m",
+                                                   "wheel_error_max_m"}
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d.update(segments=[{"twist": [0.1, 0.0, 0.0], "duration": 1.0}]), "either 'segments' or 'circle'"),
+    (lambda d: d.update(circle={"radius": 2.0, "omega": [0.0]}), "non-zero omega"),
+    (lambda d: d.update(circle={"radius": 2.0}), "circle must be"),
+    (lambda d: d.update(modes=["kinematic", "walking"]), "modes must be a list"),
+    (lambda d: d.update(sim={"wheel_shape": "torus"}), "wheel_shape must be"),
+    (lambda d: d.update(ramp=-1), "ramp must be"),
+    (lambda d: d.update(base_feedback="yes"), "base_feedback must be"),
+])
+def test_bad_wheeled_scenarios_name_the_key(tmp_path, edit, match):
+    data = yaml.safe_load(wbqp._paths.find_stack("centauro_wheeled_circle").read_text())
+    edit(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(wbqp.StackFileError, match=match):
+        load_scenario(path)
+
+
+def test_bad_wheeled_segment(tmp_path):
+    data = yaml.safe_load(wbqp._paths.find_stack("centauro_wheeled_straight").read_text())
+    for seg, match in [({"twist": [0.1, 0.0], "duration": 1.0}, "segments\\[0\\].twist"),
+                       ({"twist": [0.1, 0.0, 0.0], "duration": 0}, "duration"),
+                       ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "contacts": "glued"}, "contacts must be one of"),
+                       ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "speed": 2}, "keys among")]:
+        data["segments"] = [seg]
+        path = tmp_path / "bad.yaml"
+        path.write_text(yaml.safe_dump(data))
+        with pytest.raises(wbqp.StackFileError, match=match):
+            load_scenario(path)

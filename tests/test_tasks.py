@@ -62,7 +62,7 @@ def test_jacobian_matches_finite_differences(robot, type_name):
 def test_every_type_without_error_says_what_its_rows_are(robot):
     """Types with has_error = False (rows on q̇ itself) are checked explicitly here."""
     no_error = {n for n, c in registered().items() if not c.has_error}
-    assert no_error == {"JointVelocity", "JointVelocityLimits"}, "add a rows test for the new type below"
+    assert no_error == {"JointVelocity", "JointVelocityLimits", "RollingContact"}, "add a rows test for the new type below"
     robot.update(robot.home())
     jv = wbqp.tasks.JointVelocity(robot, joints=["knee_pitch_1", "j_wheel_2"])
     jv.set_target([0.5, -1.0])
@@ -73,6 +73,24 @@ def test_every_type_without_error_says_what_its_rows_are(robot):
     vl.compute(0.001)
     assert np.allclose(vl.upper, [1.0]) and np.allclose(vl.lower, [-1.0])
     assert vl.C[0, robot.v_index("knee_pitch_1")] == 1.0 and np.abs(vl.C).sum() == 1.0
+    # RollingContact: tangential rows = T·(rim Jacobian, eq. 6-8) with no feedback; the normal row is the
+    # centre's velocity along n, and its error (the height) is checked by finite differences
+    rng = np.random.default_rng(7)
+    for rc in wbqp.constraints.RollingContact.examples(robot):
+        q = robot.random_configuration(rng, spread=0.5)
+        robot.update(q)
+        rc.compute(0.001)
+        d = rng.normal(size=robot.nv)
+        for i, w in enumerate(rc.wheels):
+            Jc = robot.contact_jacobian(q, w.wheel, rc.normal)
+            assert np.abs(rc.A[3 * i : 3 * i + 2] - rc._T @ Jc).max() < 1e-12
+            assert rc.b[3 * i] == rc.b[3 * i + 1] == 0.0
+        e = []
+        for s in (1.0, -1.0):
+            robot.update(pin.integrate(robot.model, q, s * EPS * d))
+            e.append(rc.compute_error()[2::3])
+        robot.update(q)
+        assert np.abs((e[0] - e[1]) / (2 * EPS) + rc.compute_jacobian()[2::3] @ d).max() < 1e-6
 
 
 @pytest.mark.parametrize("type_name", [n for n, c in registered().items() if c.kind == "task"])

@@ -4,6 +4,8 @@
 type                     what it keeps                                          report
 =======================  =====================================================  ==========
 ``Contact``              wheels fixed on the ground (equality rows)             eq. 4–7
+``RollingContact``       wheels rolling without slip (spin and steering free)   eq. 5–8
+``Camber``               wheel spin axes parallel to the ground                 §3.2
 ``JointPositionLimits``  joint positions in range (velocity-level inequality)   —
 ``JointVelocityLimits``  joint velocities in range                              —
 ``CoMSupportPolygon``    the CoM's ground projection inside the support hull    §2.5
@@ -14,8 +16,11 @@ in a priority level (then minimised in least squares: for an inequality, its vio
 """
 
 from .base import Constraint
+from .camber import Camber
 from .contact import Contact
 from .joint_limits import JointPositionLimits, JointVelocityLimits
+from .rolling_contact import RollingContact
 from .support_polygon import CoMSupportPolygon
 
-__all__ = ["CoMSupportPolygon", "Constraint", "Contact", "JointPositionLimits", "JointVelocityLimits"]
+__all__ = ["Camber", "CoMSupportPolygon", "Constraint", "Contact", "JointPositionLimits", "JointVelocityLimits",
+           "RollingContact"]

@@ -15,7 +15,8 @@ point at the contact still: its velocity v_c + ω × (−r n) vanishes when v_c 
 :meth:`wbqp.RobotModel.contact_jacobian`) holds, the wheel does not roll away from its
 anchor, and the camber stays as it was (eq. 5 assumes zero camber). Turning about n (the
 steering axis at home) is left free: at the ankle-yaw singularity of eq. 26 that joint is
-resolved by lower levels. Rolling contacts for wheeled motion are a separate mode.
+resolved by lower levels. Rolling contacts for wheeled motion are
+:class:`~wbqp.constraints.RollingContact` (a subclass with its own rows).
 
 K [1/s] is a small feedback (default 10 1/s) so integration drift does not accumulate; with
 K = 0 the rows are ẋ_c = 0 exactly (eq. 4). The anchors (p_c,ref, R_ref) are taken at the
@@ -26,6 +27,7 @@ places the points explicitly. Usable as the top level of a stack or as a hard co
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -34,17 +36,7 @@ from ..errors import InvalidInput
 from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
-from ..terms import finite_array, finite_vector, register
-
-ROWS = 5  # per wheel: x, y, z, ta, tb
-
-
-def plane_basis(n: np.ndarray) -> np.ndarray:
-    """(2, 3): an orthonormal basis (t_a, t_b) of the plane ⊥ n; t_a = world x projected when possible."""
-    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    ta = a - n * (n @ a)
-    ta /= np.linalg.norm(ta)
-    return np.vstack([ta, np.cross(n, ta)])
+from ..terms import finite_array, register
 
 
 @register
@@ -53,6 +45,7 @@ class Contact(Task):
 
     kind = "constraint"
     unit = "m | 1"
+    ROWS: ClassVar[tuple[str, ...]] = ("x", "y", "z", "ta", "tb")  # per wheel
 
     def __init__(self, robot, name: str | None = "contacts", *, wheels: Sequence[str] | None = None,
                  normal: Sequence[float] = (0.0, 0.0, 1.0), gain=10.0, indices: Sequence[int] | None = None,
@@ -78,7 +71,7 @@ class Contact(Task):
                                f"(the per-row gain has {self._gain.size} values)")
         old = {w.wheel: a for w, a in zip(self.wheels, self._anchors)}
         self.wheels = list(specs)
-        self.dim = ROWS * len(self.wheels)
+        self.dim = len(self.ROWS) * len(self.wheels)
         self._fids = [self.robot.frame_id(w.wheel) for w in self.wheels]
         # per wheel [p_ref (3,) m world, R_ref (3, 3)]; None: taken at the next tick
         self._anchors = [old.get(w.wheel, [None, None]) for w in self.wheels]
@@ -114,28 +107,22 @@ class Contact(Task):
         The anchored contact points move with it so that the anchored wheel centres stay put
         (p_ref ← p_ref + r·(n_old − n_new)).
         """
-        n = finite_vector(normal, "normal", 3)
-        norm = float(np.linalg.norm(n))
-        if norm < 1e-9:
-            exc = InvalidInput(f"normal must be a non-zero 3-vector, got {list(normal)}")
-            exc.key = "normal"
-            raise exc
-        n = n / norm
+        n = kin.unit_normal(normal)
         old = getattr(self, "normal", None)
         if old is not None:
             for anchor in self._anchors:
                 if anchor[0] is not None:
                     anchor[0] = anchor[0] + self.robot.wheel_radius * (old - n)
         self.normal = n
-        self._T = plane_basis(n)
+        self._T = kin.plane_basis(n)
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: the contact points [m, world], (f, 3) or (3f,), wheels in order (orientations are kept).
 
-        ``velocity`` must be None: a fixed contact does not move (rolling is a separate mode).
+        ``velocity`` must be None: a fixed contact does not move (rolling: RollingContact).
         """
         if velocity is not None:
-            raise InvalidInput(f"{self.name}: a fixed contact has no feed-forward velocity")
+            raise InvalidInput(f"{self.name}: a contact target has no feed-forward velocity")
         f = len(self.wheels)
         pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name).reshape(f, 3)
         for anchor, p in zip(self._anchors, pts):
@@ -158,7 +145,7 @@ class Contact(Task):
                 anchor[1] = oMf.rotation.copy()
             e_o, w_e = kin.orientation_error(anchor[1], oMf.rotation)
             J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            k = ROWS * i
+            k = 5 * i
             self._e[k : k + 3] = anchor[0] - p
             self._e[k + 3 : k + 5] = T @ e_o
             self._J[k : k + 3] = J6[:3]
@@ -172,12 +159,12 @@ class Contact(Task):
         return self.evaluate()[1].copy()
 
     def row_labels(self) -> list[str]:
-        return [f"{w.wheel}.{c}" for w in self.wheels for c in ("x", "y", "z", "ta", "tb")]
+        return [f"{w.wheel}.{c}" for w in self.wheels for c in self.ROWS]
 
     def errors(self) -> list[tuple[str, float, str]]:
         if not self.wheels or not self._computed:
             return []
-        e = self.error.reshape(-1, ROWS)
+        e = self.error.reshape(-1, 5)
         tilt = float(np.linalg.norm(e[:, 3:], axis=1).max())
         return [("position", float(np.linalg.norm(e[:, :3], axis=1).max()), "m"),
                 ("tilt", 2.0 * float(np.arcsin(min(1.0, tilt))), "rad")]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 
 def write(result, out: Path) -> list[Path]:
     import matplotlib
@@ -33,6 +35,8 @@ def write(result, out: Path) -> list[Path]:
             axes[0, c].set(title=f"front-left knee pitch [{mode}] (report Fig. 6)", xlabel="s", ylabel="rad")
             axes[0, c].legend()
         paths.append(_save(fig, out / "knee_errors.png"))
+    elif result.scenario.kind == "wheeled":
+        paths += _wheeled(plt, result, out)
     else:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))
         for mode in modes:
@@ -46,6 +50,40 @@ def write(result, out: Path) -> list[Path]:
         axes[1].legend()
         paths.append(_save(fig, out / "com_circle.png"))
     return paths
+
+
+def _wheeled(plt, result, out: Path) -> list[Path]:
+    """Report Figs. 10-11: desired vs executed pelvis path, pelvis error, wheel errors (segment starts dashed)."""
+    modes = list(result.series)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), gridspec_kw={"width_ratios": [1, 1.6]})
+    for mode in modes:
+        s = result.series[mode]
+        axes[0].plot(s["x"], s["y"], label=f"executed [{mode}]")
+        axes[1].plot(s["t"], s["pelvis_error"] * 1e3, label=mode)
+    s0 = result.series[modes[0]]
+    axes[0].plot(s0["ref_x"], s0["ref_y"], "k--", lw=1, label="desired")
+    axes[0].set(title="pelvis path (report Fig. 10, top)", xlabel="x [m]", ylabel="y [m]", aspect="equal")
+    axes[1].set(title="pelvis tracking error (report Fig. 10, bottom)", xlabel="s", ylabel="horizontal error [mm]")
+    _segment_lines(axes[1], result, s0)
+    axes[0].legend(fontsize=8)
+    axes[1].legend(fontsize=8)
+    paths = [_save(fig, out / "pelvis_path.png")]
+    fig, axes = plt.subplots(len(modes), 1, figsize=(10, 3.2 * len(modes)), squeeze=False)
+    for ax, mode in zip(axes[:, 0], modes):
+        s = result.series[mode]
+        for i in range(s["wheel_error"].shape[1]):
+            ax.plot(s["t"], s["wheel_error"][:, i] * 1e3, label=f"wheel {i + 1}")
+        _segment_lines(ax, result, s)
+        ax.set(title=f"wheel position error in the pelvis frame [{mode}] (report Fig. 11)", xlabel="s", ylabel="mm")
+        ax.legend(fontsize=8, ncol=4)
+    paths.append(_save(fig, out / "wheel_errors.png"))
+    return paths
+
+
+def _segment_lines(ax, result, s) -> None:
+    starts = np.flatnonzero(np.diff(s["segment"])) + 1
+    for k in starts:
+        ax.axvline(s["t"][k], color="0.6", ls=":", lw=0.8)
 
 
 def _save(fig, path: Path) -> Path:

@@ -15,7 +15,10 @@ Scenario kinds (``scenario:``):
   hold: link q − q_d, motor θ − θ_d; ``steps`` has them for every step), ``fell``;
 * ``com_circle`` — the CoM along a circle of ``radius`` [m] and ``period`` [s] at constant
   height for ``duration`` [s]; metrics: ``com_error_rms_m``, ``com_error_max_m``,
-  ``contact_slip_max_m`` (the wheels' contact points, horizontal), ``upright``.
+  ``contact_slip_max_m`` (the wheels' contact points, horizontal), ``upright``;
+* ``wheeled`` — driving (report §3.3): ``segments`` of constant pelvis twists, or a
+  ``circle`` with velocity steps; also a ``kinematic`` mode (the IK alone). See
+  :mod:`wbqp.scenarios.wheeled`.
 """
 
 from __future__ import annotations
@@ -34,11 +37,14 @@ from ..stackfile import load_stack
 log = logging.getLogger(__name__)
 
 MODES = ("with_centralised", "without_centralised")
+KINEMATIC = "kinematic"  # the IK alone (q = q_d), for the wheeled scenarios
+_COMMON = {"scenario", "stack", "description", "modes", "sim"}
 _KEYS = {
-    "pelvis_height": {"scenario", "stack", "description", "modes", "sim", "steps", "hold", "pelvis_gain"},
-    "com_circle": {"scenario", "stack", "description", "modes", "sim", "radius", "period", "duration"},
+    "pelvis_height": _COMMON | {"steps", "hold", "pelvis_gain"},
+    "com_circle": _COMMON | {"radius", "period", "duration"},
+    "wheeled": _COMMON | {"segments", "circle", "ramp", "base_feedback"},
 }
-_SIM_KEYS = {"gravity_method", "motor_bandwidth_hz", "damping_ratio", "integral_hz", "stiffness_scale"}
+_SIM_KEYS = {"gravity_method", "motor_bandwidth_hz", "damping_ratio", "integral_hz", "stiffness_scale", "wheel_shape"}
 
 
 @dataclass
@@ -82,9 +88,10 @@ def load_scenario(path) -> Scenario:
         raise StackFileError(path, f"unknown keys {sorted(unknown)}; valid keys: {sorted(_KEYS[kind])}", key=min(unknown))
     if not isinstance(data.get("stack"), str) or not data["stack"]:
         raise StackFileError(path, "missing 'stack': the stack file the scenario runs", key="stack")
+    valid = [*MODES, KINEMATIC] if kind == "wheeled" else list(MODES)
     modes = data.get("modes", list(MODES))
-    if not isinstance(modes, list) or not modes or any(m not in MODES for m in modes) or len(set(modes)) != len(modes):
-        raise StackFileError(path, f"modes must be a list of distinct names among {list(MODES)}, got {modes!r}", key="modes")
+    if not isinstance(modes, list) or not modes or any(m not in valid for m in modes) or len(set(modes)) != len(modes):
+        raise StackFileError(path, f"modes must be a list of distinct names among {valid}, got {modes!r}", key="modes")
     sim = data.get("sim") or {}
     if not isinstance(sim, dict) or set(sim) - _SIM_KEYS:
         raise StackFileError(path, f"sim is a mapping with keys among {sorted(_SIM_KEYS)}, got {sim!r}", key="sim")
@@ -92,13 +99,20 @@ def load_scenario(path) -> Scenario:
         if key == "gravity_method":
             if value not in ("qr", "force-distribution"):
                 raise StackFileError(path, f"gravity_method must be 'qr' or 'force-distribution', got {value!r}", key="sim")
+        elif key == "wheel_shape":
+            if value not in ("cylinder", "sphere"):
+                raise StackFileError(path, f"sim.wheel_shape must be 'cylinder' or 'sphere', got {value!r}", key="sim")
         elif not _positive(value):
             raise StackFileError(path, f"sim.{key} must be a positive number, got {value!r}", key="sim")
     params = {k: v for k, v in data.items() if k not in ("scenario", "stack", "description", "modes", "sim")}
-    required = {"pelvis_height": ("steps", "hold"), "com_circle": ("radius", "period", "duration")}[kind]
+    required = {"pelvis_height": ("steps", "hold"), "com_circle": ("radius", "period", "duration"), "wheeled": ()}[kind]
     for key in required:
         if key not in params:
             raise StackFileError(path, f"missing {key!r} for a {kind} scenario", key=key)
+    if kind == "wheeled":
+        from .wheeled import check_params
+
+        check_params(path, params)
     if kind == "pelvis_height":
         steps = params["steps"]
         if not isinstance(steps, list) or not steps or not all(_positive(z) and 0.1 < z < 1.5 for z in steps):
@@ -133,11 +147,14 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
     if sc.kind == "com_circle" and sc.params["duration"] * time_scale < 0.1:
         raise InvalidInput(f"{sc.path}: duration × time_scale must be at least 0.1 s")
     robot = robot or load_robot("centauro")
+    from .wheeled import WheeledRun
+
+    runs = {"pelvis_height": _PelvisRun, "com_circle": _CircleRun, "wheeled": WheeledRun}
     metrics, series, frames = {}, {}, {}
     for mode in sc.modes:
-        run = (_PelvisRun if sc.kind == "pelvis_height" else _CircleRun)(robot, sc, mode, time_scale, progress)
+        run = runs[sc.kind](robot, sc, mode, time_scale, progress)
         metrics[mode], series[mode] = run.execute()
-        frames[mode] = (run.sim.model, run.frames)
+        frames[mode] = (run.sim.model if run.sim is not None else robot.mujoco_model(), run.frames)
     metrics = {"time_scale": time_scale, **metrics}
     result = ScenarioResult(sc, metrics, series, frames)
     if out is not None:
@@ -155,6 +172,16 @@ class _Run:
         self.robot, self.sc, self.mode, self.scale, self.progress = robot, sc, mode, time_scale, progress
         self.stack = load_stack(sc.stack, robot)
         self.ctrl = IKController(robot, self.stack)
+        self.q_d = robot.home()
+        self.log: dict[str, list] = {}
+        self.frames: list[tuple[str, np.ndarray]] = []  # (label, MuJoCo qpos) snapshots
+        self.sim = None
+        if mode == KINEMATIC:
+            from ..mujoco_map import JointMap
+
+            self.jmap = JointMap(robot, robot.mujoco_model())
+            self.dt = self.ctrl.dt
+            return
         sim_opts = {k: v for k, v in sc.sim.items() if k != "stiffness_scale"}
         transmission = None
         if "stiffness_scale" in sc.sim:
@@ -165,12 +192,11 @@ class _Run:
             base = SeriesElastic.from_robot(robot)
             transmission = replace(base, stiffness=base.stiffness * float(sc.sim["stiffness_scale"]))
         self.sim = SeaSimulation(robot, centralised=(mode == "with_centralised"), transmission=transmission, **sim_opts)
-        self.q_d = robot.home()
-        self.log: dict[str, list] = {}
-        self.frames: list[tuple[str, np.ndarray]] = []  # (label, MuJoCo qpos) snapshots
+        self.dt = self.sim.dt
 
     def snapshot(self, label: str) -> None:
-        self.frames.append((label, np.array(self.sim.data.qpos)))
+        qpos = self.jmap.q_to_mujoco(self.q_d) if self.sim is None else self.sim.data.qpos
+        self.frames.append((label, np.array(qpos)))
 
     def record(self, **values) -> None:
         for k, v in values.items():

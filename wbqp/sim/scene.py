@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.sea import SeriesElastic
+from ..errors import InvalidInput
 from ..mujoco_map import JointMap
 
 
@@ -46,18 +47,33 @@ class SeaScene:
     effort: np.ndarray  # N m, the motor torque limits
 
 
-def sea_mjspec(robot, transmission: SeriesElastic | None = None):
+WHEEL_SHAPES = ("cylinder", "sphere")
+
+
+def sea_mjspec(robot, transmission: SeriesElastic | None = None, wheel_shape: str = "cylinder"):
     """The robot's MuJoCo scene with series-elastic joints, as an uncompiled ``mujoco.MjSpec``.
 
     The "home" keyframe holds the home posture with every motor at its link's angle.
+    ``wheel_shape``: "cylinder" (the description's flat tread, radius × width, which gives
+    two contact points and a large scrub torque when steering while rolling) or "sphere"
+    (radius r, one contact point: a rounded tyre, which the real tread is — FACTS.md §3.7;
+    the wheeled scenarios use it: with the cylinder, steering at speed makes the ankle yaws
+    stick and slip near their 35 N m limit and the stance rocks).
     """
     import mujoco
 
     if robot.description is None:
         raise ValueError("a SEA scene needs a robot description (robot.yaml)")
+    if wheel_shape not in WHEEL_SHAPES:
+        raise InvalidInput(f"wheel_shape must be one of {list(WHEEL_SHAPES)}, got {wheel_shape!r}")
     sea = transmission or SeriesElastic.from_robot(robot)
     spec = robot.description.to_mjspec(robot.model)
     spec.delete(spec.key("home"))
+    if wheel_shape == "sphere":
+        for w in robot.wheels:
+            geom = spec.geom(f"{w.wheel}_geom")
+            geom.type = mujoco.mjtGeom.mjGEOM_SPHERE
+            geom.size = [robot.wheel_radius, 0.0, 0.0]
     spins = {w.spin_joint for w in robot.wheels}
     for i, name in enumerate(robot.actuated_joint_names):
         if name in spins:
@@ -90,9 +106,9 @@ def sea_mjspec(robot, transmission: SeriesElastic | None = None):
     return spec
 
 
-def build_scene(robot, transmission: SeriesElastic | None = None) -> SeaScene:
+def build_scene(robot, transmission: SeriesElastic | None = None, wheel_shape: str = "cylinder") -> SeaScene:
     """Compile :func:`sea_mjspec` and collect its index maps."""
-    spec = sea_mjspec(robot, transmission)
+    spec = sea_mjspec(robot, transmission, wheel_shape)
     m = spec.compile()
     spins = [w.spin_joint for w in robot.wheels]
     joints = [n for n in robot.actuated_joint_names if n not in spins]

@@ -12,7 +12,8 @@ One control step (1 kHz, the MuJoCo step; ``SeaSimulation.dt``):
    (ω = 2π·``motor_bandwidth_hz``, ζ = ``damping_ratio``, ω_i = 2π·``integral_hz``).
    The integral makes the motor side track θ_d with zero steady error, as the report's
    decentralised controller does (its Fig. 6a: the motor side tracks, the link sags);
-4. wheels: velocity servos (the plain scene's), commanded with the wheel rates of v_d;
+4. wheels: velocity servos (the plain scene's), commanded with the wheel rates of v_d
+   (``wheel_shape``: the collision shape of the wheels, see :func:`wbqp.sim.scene.sea_mjspec`);
 5. one MuJoCo step.
 """
 
@@ -32,7 +33,7 @@ class SeaSimulation:
 
     def __init__(self, robot, *, centralised: bool = True, contacts=None, gravity_method: str = "qr",
                  motor_bandwidth_hz: float = 20.0, damping_ratio: float = 1.0, integral_hz: float = 2.0,
-                 transmission: SeriesElastic | None = None):
+                 transmission: SeriesElastic | None = None, wheel_shape: str = "cylinder"):
         import mujoco
 
         self.robot = robot
@@ -40,7 +41,7 @@ class SeaSimulation:
         self.contacts = list(robot.wheel_frames if contacts is None else contacts)
         self.gravity_method = gravity_method
         self.sea = transmission or SeriesElastic.from_robot(robot)  # the centralised controller uses the same K_t
-        self.scene = build_scene(robot, self.sea)
+        self.scene = build_scene(robot, self.sea, wheel_shape)
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         self.jmap = JointMap(robot, self.model)

@@ -7,6 +7,7 @@ type               what it drives                               report eq.
 ``Pelvis``         the floating base's pose                     22–23
 ``CoM``            the centre of mass                           20–21
 ``WheelFootprint`` the wheel centres' x, y (support polygon)    24–25
+``Steering``       wheel headings to the ICR steering angles    26–29
 ``Posture``        joint positions to a reference               —
 ``JointVelocity``  joint velocities (regularisation)            —
 =================  ==========================================  ===============
@@ -21,6 +22,7 @@ from .frame import Frame
 from .joint_velocity import JointVelocity
 from .pelvis import Pelvis
 from .posture import Posture
+from .steering import Steering
 from .wheel_footprint import WheelFootprint
 
-__all__ = ["CoM", "Frame", "JointVelocity", "Pelvis", "Posture", "Task", "WheelFootprint"]
+__all__ = ["CoM", "Frame", "JointVelocity", "Pelvis", "Posture", "Steering", "Task", "WheelFootprint"]

@@ -27,6 +27,33 @@ def point_world(robot, fid: int, point_local: np.ndarray):
     return oMf.translation.copy(), R, Jv, Jw
 
 
+def unit_normal(normal, key: str = "normal") -> np.ndarray:
+    """``normal`` (3,) normalised; a zero or non-finite vector is refused (the error names ``key``)."""
+    from ..terms import finite_vector, key_error
+
+    n = finite_vector(normal, key, 3)
+    norm = float(np.linalg.norm(n))
+    if norm < 1e-9:
+        raise key_error(key, f"{key} must be a non-zero 3-vector, got {list(normal)}")
+    return n / norm
+
+
+def plane_basis(n: np.ndarray) -> np.ndarray:
+    """(2, 3): an orthonormal basis (t_a, t_b) of the plane ⊥ n, t_a × t_b = n; t_a = world x projected when possible."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    ta = a - n * (n @ a)
+    ta /= np.linalg.norm(ta)
+    return np.vstack([ta, np.cross(n, ta)])
+
+
+def spin_axis_local(robot, spec) -> np.ndarray:
+    """The spin joint's axis (3,) in the wheel link's axes (constant: the wheel link is the joint's child)."""
+    data = robot.model.createData()
+    J = pin.computeFrameJacobian(robot.model, data, pin.neutral(robot.model), robot.frame_id(spec.wheel),
+                                 pin.ReferenceFrame.LOCAL)
+    return J[3:, robot.v_index(spec.spin_joint)].copy()
+
+
 def relative(p, R, Jv, Jw, base):
     """Express a point/frame (p, R, J_v, J_ω in the world) in a base frame.
 

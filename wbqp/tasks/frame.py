@@ -180,6 +180,11 @@ class Frame(Task):
         out[3 if self.position else 0 :] *= self._we
         return out
 
+    @property
+    def target_velocity(self) -> np.ndarray:
+        """The target's twist (6,) [v m/s, ω rad/s] in base axes, as last set (zeros if none)."""
+        return self._twist.copy()
+
     def feedforward(self) -> np.ndarray:
         parts = []
         if self.position:

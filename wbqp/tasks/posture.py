@@ -2,6 +2,7 @@
 
 e_j = (q_ref ⊖ q)_j [rad] for each selected actuated joint j (the manifold difference, so
 continuous joints such as the wheels wrap), J = the selection of those joints' columns.
+The status table's rms counts only the joints the task drives (not ``disabled_joints``).
 Per-joint weights ``joint_weights`` (dimensionless, default 1) scale the rows on top of the
 stack's weight. At the bottom of a stack it also resolves the joints that no higher task
 sees, e.g. the ankle yaw at the singular posture of eq. 26.
@@ -83,7 +84,10 @@ class Posture(Task):
     def errors(self):
         if not self._computed:
             return []
-        e = self.error[self.indices]
+        rows = self.indices
+        if self._masked is not None:  # a joint whose column is disabled is not driven: not counted
+            rows = rows[~np.isin(self._v[rows], self._masked)]
+        e = self.error[rows]
         return [("rms", float(np.sqrt(np.mean(e**2))) if e.size else 0.0, "rad")]
 
 
