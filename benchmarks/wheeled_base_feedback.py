@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -45,11 +46,10 @@ def main() -> None:
                 "segments": [{"label": "slow circle", "twist": [0.1, 0.0, 0.05], "duration": args.duration}],
                 "base_feedback": tau if tau > 0 else False,
                 "sim": {"gravity_method": "force-distribution", "wheel_shape": "sphere"}}
-        path = Path(args.out) / "_wheeled_base_feedback.yaml"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(yaml.safe_dump(spec))
-        result = run_scenario(path, robot, progress=True)
-        path.unlink()
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "wheeled_base_feedback.yaml"
+            path.write_text(yaml.safe_dump(spec))
+            result = run_scenario(path, robot, progress=True)
         m, e = result.metrics["with_centralised"], result.series["with_centralised"]["pelvis_error"]
         ptp = [f"{np.ptp(e[i:i + 2000]) * 1e3:.2f}" for i in range(0, len(e), 2000)]
         lines.append(f"| {tau:g} | {' '.join(ptp)} | {e[-1] * 1e3:.2f} | {m['contact_lost_ticks']} |")

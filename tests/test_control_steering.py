@@ -62,11 +62,26 @@ def test_eq27_icr_in_the_world_rotated_by_the_heading():
     assert np.allclose(icr((v_body[0], v_body[1], w)), eq27)
 
 
-def test_vanishing_yaw_rate_is_continuous_with_translation():
-    straight = steering_angles((0.4, 0.1, 0.0), SKEWED)
-    for w in (1e-2, 1e-4, 1e-6, 1e-9, 1e-12):  # the ICR form, then eq. 28 beyond ICR_MAX
-        beta = steering_angles((0.4, 0.1, w), SKEWED)
-        assert np.abs(wrap(beta - straight)).max() < 5 * w
+def test_backwards_translation_is_one_angle_for_every_wheel():
+    for v in [(-1.0, -0.0), (-1.0, 0.0), (-0.3, 1e-12), (-0.3, -1e-12)]:
+        beta = steering_angles((v[0], v[1], 0.0), HOME)
+        assert np.all(beta == beta[0]) and beta[0] == pytest.approx(np.arctan2(v[1], v[0]), abs=1e-11)
+
+
+@pytest.mark.parametrize("v", [(0.4, 0.1), (-1.0, 0.0), (-0.2, -0.3)])
+def test_vanishing_yaw_rate_is_continuous_with_translation(v):
+    straight = steering_angles((v[0], v[1], 0.0), SKEWED)
+    for w in (1e-2, -1e-4, 1e-6, -1e-9, 1e-12):  # the ICR form, then eq. 28 beyond ICR_MAX
+        beta = steering_angles((v[0], v[1], w), SKEWED)
+        assert np.abs(beta - straight).max() < 5 * abs(w)  # the raw angles, no wrapping
+
+
+def test_slow_twists_keep_the_geometry_by_default():
+    """The dead-zone is off unless asked for: a slow turn still steers every wheel tangent."""
+    d = _dirs(steering_angles((0.0, 0.0, 1e-3), HOME))
+    assert np.abs(np.sum(d * HOME, axis=1)).max() < 1e-12
+    assert np.allclose(steering_angles((5e-4, 5e-4, 0.0), HOME), np.pi / 4)
+    assert np.allclose(steering_angles((5e-4, 5e-4, 0.0), HOME, current=np.zeros(4), dead_zone=1e-3), 0.0)
 
 
 def test_flip_to_beta_plus_pi_stays_in_limits_and_near_the_current_angle():
@@ -88,7 +103,7 @@ def test_dead_zone_holds_the_current_angle():
     w = 0.5
     twist = (w * HOME[0, 1], -w * HOME[0, 0], w)  # icr = (−v_y/ω, v_x/ω) = p_1
     assert np.allclose(icr(twist), HOME[0])
-    beta = steering_angles(twist, HOME, current=[0.3, 0.0, 0.0, 0.0])
+    beta = steering_angles(twist, HOME, current=[0.3, 0.0, 0.0, 0.0], dead_zone=1e-3)
     assert beta[0] == 0.3
     assert np.all(np.isfinite(beta))
     assert np.allclose(steering_angles((0.0, 0.0, 0.0), HOME, current=[0.1, 0.2, 0.3, 0.4]), [0.1, 0.2, 0.3, 0.4])
@@ -105,6 +120,7 @@ def test_relative_velocity_is_added_eq29():
     (lambda: steering_angles((0.1, 0.0), HOME), "twist must have shape"),
     (lambda: steering_angles((0.1, 0.0, np.nan), HOME), "non-finite"),
     (lambda: steering_angles((0.1, 0.0, 0.0), HOME[:, 0]), "contact_points_xy must have shape \\(n, 2\\)"),
+    (lambda: steering_angles((0.1, 0.0, 0.0), [[1.0, 2.0], [3.0]]), "contact_points_xy must have shape"),
     (lambda: steering_angles((0.1, 0.0, 0.0), HOME, current=[0.0]), "current must have shape \\(4,\\)"),
     (lambda: steering_angles((0.1, 0.0, 0.0), HOME, limits=[[1.0, -1.0]] * 4), "lower ≤ upper"),
     (lambda: steering_angles((0.1, 0.0, 0.0), HOME, dead_zone=-1.0), "dead_zone"),

@@ -122,6 +122,7 @@ def test_wheeled_circle_short_every_step(robot, tmp_path):
     for mode in ("with_centralised", "kinematic"):
         m = result.metrics[mode]
         assert [s["omega_rad_s"] for s in m["steps"]] == omegas
+        assert [s["twist_reached"][2] for s in m["steps"]] == pytest.approx(omegas)  # the ramp scales too
         assert m["all_wheels_in_contact"] and m["upright"]
         assert m["max_steering_rate_rad_s"] <= 2.0 + 1e-6
         log.info("circle short [%s]: %s", mode, [(s["omega_rad_s"], round(s["pelvis_error_max_m"], 5)) for s in m["steps"]])
@@ -154,9 +155,15 @@ def test_bad_wheeled_segment(tmp_path):
     for seg, match in [({"twist": [0.1, 0.0], "duration": 1.0}, "segments\\[0\\].twist"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 0}, "duration"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "contacts": "glued"}, "contacts must be one of"),
-                       ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "speed": 2}, "keys among")]:
+                       ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "speed": 2}, "keys among"),
+                       ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}, "twist must be \\[0, 0, 0\\]")]:
         data["segments"] = [seg]
         path = tmp_path / "bad.yaml"
         path.write_text(yaml.safe_dump(data))
         with pytest.raises(wbqp.StackFileError, match=match):
             load_scenario(path)
+    # fixed contacts straight after driving: the reference would still be moving
+    data["segments"] = [{"twist": [0.3, 0.0, 0.0], "duration": 1.0}, {"twist": [0.0, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}]
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(wbqp.StackFileError, match="follows|previous segment must be a stop"):
+        load_scenario(path)

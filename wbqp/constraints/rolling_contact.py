@@ -23,6 +23,8 @@ wheels online, :meth:`set_normal` — is as for :class:`~wbqp.constraints.Contac
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 
@@ -36,11 +38,19 @@ class RollingContact(Contact):
 
     unit = "m"
     ROWS = ("ta", "tb", "n")
-    has_error = False  # the tangential rows are on q̇ (non-holonomic); tests/test_constraints.py checks the rows
+    has_error = False  # the tangential rows are on q̇ (non-holonomic); tests/test_tasks.py checks the rows
+
+    def __init__(self, robot, name: str | None = "rolling", *, wheels: Sequence[str] | None = None,
+                 normal: Sequence[float] = (0.0, 0.0, 1.0), gain=10.0, indices: Sequence[int] | None = None,
+                 disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
+                 active: bool = True):
+        """As :class:`~wbqp.constraints.Contact` (gain [1/s] on the height), named "rolling" by default."""
+        super().__init__(robot, name, wheels=wheels, normal=normal, gain=gain, indices=indices,
+                         disabled_joints=disabled_joints, enabled_joints=enabled_joints, active=active)
 
     @classmethod
     def examples(cls, robot):
-        return [cls(robot, name="rolling"), cls(robot, name="rolling_on_a_slope", wheels=[2, 4], normal=(0.0, 0.1, 1.0))]
+        return [cls(robot), cls(robot, name="rolling_on_a_slope", wheels=[2, 4], normal=(0.0, 0.1, 1.0))]
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: points on the ground [m, world], (f, 3) or (3f,), wheels in order; only their height along n is used."""

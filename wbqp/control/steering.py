@@ -33,9 +33,9 @@ so tracking errors that would otherwise accumulate (the polygon drifting) are st
 candidates β + kπ inside ``limits`` the one nearest ``current`` (β itself if no current angle
 is given) is returned: the steering joint turns least and stays in range; with no candidate
 in range, the one nearest to the range.
-**Dead-zone.** Where a wheel's velocity is below ``dead_zone`` [m/s] its direction is
-undefined (the ICR is at the wheel); its angle then holds at ``current`` (0, straight
-ahead, if no current angle is given).
+**Dead-zone.** Where a wheel's speed is at or below ``dead_zone`` [m/s] (default 0: only a
+wheel exactly at the ICR) its direction is undefined; its angle then holds at ``current``
+(0, straight ahead, if no current angle is given). The Steering task uses 0.01 m/s.
 
 Written here rather than taken from a library: the geometry is a few lines, and the known
 steering libraries (ROS 2 ``steering_controllers_library``) are C++ controllers for fixed
@@ -77,7 +77,7 @@ def wheel_velocities(twist, contact_points_xy, relative_velocity=None) -> np.nda
 
 
 def steering_angles(twist, contact_points_xy, current=None, limits=None, *, relative_velocity=None,
-                    dead_zone: float = 1.0e-3) -> np.ndarray:
+                    dead_zone: float = 0.0) -> np.ndarray:
     """Each wheel's rolling-direction angle (n,) [rad, about the ground normal, pelvis frame].
 
     ``twist`` = (v_x, v_y, ω) [m/s, m/s, rad/s] and ``contact_points_xy`` (n, 2) [m], both in
@@ -85,7 +85,10 @@ def steering_angles(twist, contact_points_xy, current=None, limits=None, *, rela
     between β and β + π and held inside the dead-zone. ``limits`` (n, 2) [rad]: the reachable
     angle range of each wheel (from its steering joint's limits), or None for no limit.
     ``relative_velocity`` (n, 2) [m/s]: each wheel's velocity relative to the pelvis (eq. 29,
-    the wheel-position regulation). ``dead_zone`` [m/s]: below this wheel speed the angle holds.
+    the wheel-position regulation). ``dead_zone`` [m/s] (default 0): at or below this wheel
+    speed the angle holds. Without ``current`` every angle is taken on the branch of the
+    body's direction of travel, atan2(v_y, v_x) (0 when v = 0): a pure translation gives
+    exactly atan2(v_y, v_x) for every wheel, backwards included.
     See the module docstring for the equations.
     """
     vx, vy, w = _twist(twist)
@@ -106,6 +109,8 @@ def steering_angles(twist, contact_points_xy, current=None, limits=None, *, rela
         v += finite_array(relative_velocity, "relative_velocity", ((n, 2),))
     speed = np.hypot(v[:, 0], v[:, 1])
     beta = np.arctan2(v[:, 1], v[:, 0])
+    travel = float(np.arctan2(vy, vx)) if (vx or vy) else 0.0
+    beta = travel + wrap(beta - travel)  # one branch for all wheels
     held = np.zeros(n) if cur is None else cur
     out = np.where(speed > dead_zone, beta, held)
     for i in np.flatnonzero(speed > dead_zone):
@@ -135,6 +140,10 @@ def _twist(twist) -> tuple[float, float, float]:
 
 
 def _points(points) -> np.ndarray:
-    if np.ndim(points) != 2 or np.shape(points)[1] != 2:
-        raise InvalidInput(f"contact_points_xy must have shape (n, 2) [m, pelvis frame], got shape {np.shape(points)}")
-    return finite_array(points, "contact_points_xy", (np.shape(points),))
+    try:
+        shape = np.shape(points)
+    except ValueError:  # ragged
+        shape = None
+    if shape is None or len(shape) != 2 or shape[1] != 2:
+        raise InvalidInput(f"contact_points_xy must have shape (n, 2) [m, pelvis frame], got {points!r}")
+    return finite_array(points, "contact_points_xy", (shape,))

@@ -6,7 +6,8 @@ File keys (``scenario: wheeled``; schema and examples in ``docs/scenarios.md``):
   label: str}``, the desired pelvis twist [m/s, m/s, rad/s] in the pelvis heading frame,
   held for ``duration``; ``contacts: fixed`` stands on the stack's ``Contact`` instead of
   its ``RollingContact`` (re-anchored at the segment start): the stand → drive → stand
-  transition. Or ``circle: {radius: m, omega: [rad/s, ...], turn: turns per step}``: the
+  transition; such a segment has a zero twist and follows a stop (a zero-twist segment at
+  least ``ramp`` long), so the reference is still when the wheels are fixed. Or ``circle: {radius: m, omega: [rad/s, ...], turn: turns per step}``: the
   report's circle, one segment per angular velocity (twist (R·ω, 0, ω)), each held for
   ``turn`` turns (default 0.25).
 * A rolling segment that starts from standstill is preceded by an **alignment**: the
@@ -16,7 +17,8 @@ File keys (``scenario: wheeled``; schema and examples in ``docs/scenarios.md``):
   body sideways while the wheels turn a quarter turn, and on the MuJoCo model the footprint
   then diverged (a wheel 0.35 m off its place, contacts lost), the regulation chasing it.
 * ``ramp`` [s] (default 0.5): each segment's twist is reached linearly from the previous one
-  over this time (a velocity step needs an infinite acceleration otherwise).
+  over this time (a velocity step needs an infinite acceleration otherwise). ``time_scale``
+  shortens it with the segments, so a short run reaches the same velocities.
 * ``base_feedback`` (default true, i.e. 0.2 s): in the MuJoCo modes, the planar pose (x, y,
   yaw) of the IK's floating base is pulled towards the measured one while rolling, with
   this time constant [s] (each tick by dt/τ of the difference; ``false`` turns it off). The
@@ -86,6 +88,13 @@ def check_params(path, params: dict) -> None:
             if seg.get("contacts", "rolling") not in CONTACT_MODES:
                 raise StackFileError(path, f"{where}.contacts must be one of {list(CONTACT_MODES)}, "
                                      f"got {seg.get('contacts')!r}", key="segments")
+            if seg.get("contacts") == "fixed":  # standing: the reference must be still
+                prev = segs[i - 1] if i else None
+                ramp = params.get("ramp", 0.5)
+                if any(seg["twist"]) or (prev is not None and (any(prev["twist"]) or prev["duration"] < ramp)):
+                    raise StackFileError(path, f"{where} stands on fixed contacts: its twist must be [0, 0, 0] and the "
+                                         "previous segment must be a stop (twist [0, 0, 0], at least 'ramp' s long)",
+                                         key="segments")
     else:
         c = params["circle"]
         if not isinstance(c, dict) or set(c) - {"radius", "omega", "turn"} or not {"radius", "omega"} <= set(c):
@@ -142,7 +151,7 @@ class WheeledRun(_Run):
         if not isinstance(self.pelvis, Frame) or self.pelvis.base_link != "world" or self.pelvis.dim != 6:
             raise InvalidInput(f"{sc.path}: the stack's 'pelvis' term must be a Pelvis (or world Frame) task with "
                                "position and orientation")
-        self.ramp = float(sc.params.get("ramp", 0.5))
+        self.ramp = float(sc.params.get("ramp", 0.5)) * time_scale
         fb = sc.params.get("base_feedback", True)
         self.feedback = fb is not False and self.sim is not None
         self.feedback_tau = BASE_FEEDBACK_TAU if fb is True else float(fb or 0.0)  # s
@@ -171,6 +180,8 @@ class WheeledRun(_Run):
         self.steering.set_preview(twist)
         n = 0
         while n < round(ALIGN_MAX / self.dt):
+            if self.feedback:
+                self._base_feedback()
             qdot, self.q_d = self.ctrl.step(self.q_d)
             if self.sim is not None:
                 self.sim.step(self.q_d, qdot)
@@ -262,7 +273,7 @@ class WheeledRun(_Run):
                     if k % 500 == 0 and self.sim is not None and not self.upright():
                         upright = False
                         break
-                per_seg.append(self._segment_metrics(seg, dur, np.array(rows)))
+                per_seg.append(self._segment_metrics(seg, dur, np.array(rows), twist))
                 self.snapshot(f"{self.mode}, {seg['label']}, t = {k_all * dt:.1f} s")
                 if not upright:
                     break
@@ -285,9 +296,10 @@ class WheeledRun(_Run):
         return np.array([np.hypot(*d), abs(yaw_err), wheel.max(), along, across, yaw_err])
 
     @staticmethod
-    def _segment_metrics(seg, dur, rows) -> dict:
+    def _segment_metrics(seg, dur, rows, reached) -> dict:
         e = rows[:, 0]
-        return {"label": seg["label"], "twist": seg["twist"], "omega_rad_s": seg["twist"][2], "duration_s": dur,
+        return {"label": seg["label"], "twist": seg["twist"], "omega_rad_s": seg["twist"][2],
+                "twist_reached": [float(v) for v in reached], "duration_s": dur,
                 "contacts": seg["contacts"], "pelvis_error_rms_m": float(np.sqrt(np.mean(e**2))),
                 "pelvis_error_max_m": float(e.max()), "heading_error_max_rad": float(rows[:, 1].max()),
                 "wheel_error_max_m": float(rows[:, 2].max()),

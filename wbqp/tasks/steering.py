@@ -30,11 +30,15 @@ e.g. the ``Pelvis`` task, whose twist is in world axes):
    ṗ_rel: eq. 29), with the β / β + π choice inside the steering joint's limits (less
    ``limit_margin``) nearest the commanded angle, and the dead-zone hold (``dead_zone`` m/s);
 4. the commanded angle β moves towards β_des at most ``rate_limit`` [rad/s];
-5. the rows J_ψ q̇ = sat(β̇ + K·wrap(β − ψ), ±rate_limit): the commanded steering rate is
-   bounded by the rate limit everywhere, the singular configuration included.
+5. the rows J_ψ q̇ = sat(β̇ + K·wrap(β − ψ), ±rate_limit·|∂ψ/∂q_steer|).
 
 By default only the steering joints' columns are used (``enabled_joints`` = the wheels'
-steering joints), so the task turns the wheels without moving the pelvis or the legs.
+steering joints), so the task turns the wheels without moving the pelvis or the legs, and
+step 5 bounds the steering-joint rate the row asks for by ``rate_limit`` everywhere, the
+singular configuration included. The heading relative to the pelvis also turns with the
+hip yaw and the legs (the pelvis and footprint tasks move them); that part is not in the
+bound, and the K·e feedback corrects it (with a lag while the command itself slews at
+the limit).
 """
 
 from __future__ import annotations
@@ -149,9 +153,10 @@ class Steering(Task):
         if self._stack is None:
             raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} needs the task to be in a stack")
         src = self._stack.task(self.twist_from)
-        if not hasattr(src, "target_velocity"):
-            raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}, not a "
-                               "Frame or Pelvis task with a target velocity")
+        if not hasattr(src, "target_velocity") or getattr(src, "base_link", None) != "world":
+            raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}"
+                               f"{' in ' + repr(src.base_link) if hasattr(src, 'base_link') else ''}: it must be a "
+                               "Pelvis or Frame task in the world (its target twist is read in world axes)")
         v6 = src.target_velocity  # world axes for a Pelvis task
         if self.feedback and src._computed:  # + K·e: the twist the task commands (small-angle yaw)
             k = np.zeros(src.dim)
@@ -240,7 +245,9 @@ class Steering(Task):
         if self._masked is not None:
             A[:, self._masked] = 0.0
         self.A = A
-        self.b = np.clip(step[idx] / dt + self._gain * self.error[idx], -self.rate_limit, self.rate_limit)
+        # the row's rate is s·q̇_steer (s = ∂ψ/∂q_steer): |q̇_steer| ≤ rate_limit ⇔ |row| ≤ rate_limit·|s|
+        bound = self.rate_limit * np.abs(self._J[np.arange(self.dim), self._steer_v])[idx]
+        self.b = np.clip(step[idx] / dt + self._gain * self.error[idx], -bound, bound)
         self._computed = True
 
     def row_labels(self) -> list[str]:
