@@ -63,7 +63,12 @@ def test_pelvis_height_short_reproduces_the_report(robot, tmp_path):
     (lambda d: d.update(sim={"gravity_method": "svd"}), "gravity_method must be"),
 ])
 def test_bad_scenario_files(tmp_path, edit, match):
-    data = yaml.safe_load(wbqp._paths.find_stack("centauro_pelvis_height").read_text())
+    _refused(tmp_path, "centauro_pelvis_height", edit, match)
+
+
+def _refused(tmp_path, name, edit, match):
+    """The shipped scenario ``name`` changed by ``edit`` fails to load with an error matching ``match``."""
+    data = yaml.safe_load(wbqp._paths.find_stack(name).read_text())
     edit(data)
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -142,28 +147,18 @@ def test_wheeled_circle_short_every_step(robot, tmp_path):
     (lambda d: d.update(base_feedback="yes"), "base_feedback must be"),
 ])
 def test_bad_wheeled_scenarios_name_the_key(tmp_path, edit, match):
-    data = yaml.safe_load(wbqp._paths.find_stack("centauro_wheeled_circle").read_text())
-    edit(data)
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(data))
-    with pytest.raises(wbqp.StackFileError, match=match):
-        load_scenario(path)
+    _refused(tmp_path, "centauro_wheeled_circle", edit, match)
 
 
 def test_bad_wheeled_segment(tmp_path):
-    data = yaml.safe_load(wbqp._paths.find_stack("centauro_wheeled_straight").read_text())
     for seg, match in [({"twist": [0.1, 0.0], "duration": 1.0}, "segments\\[0\\].twist"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 0}, "duration"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "contacts": "glued"}, "contacts must be one of"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "speed": 2}, "keys among"),
                        ({"twist": [0.1, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}, "twist must be \\[0, 0, 0\\]")]:
-        data["segments"] = [seg]
-        path = tmp_path / "bad.yaml"
-        path.write_text(yaml.safe_dump(data))
-        with pytest.raises(wbqp.StackFileError, match=match):
-            load_scenario(path)
+        _refused(tmp_path, "centauro_wheeled_straight", lambda d, seg=seg: d.update(segments=[seg]), match)
     # fixed contacts straight after driving: the reference would still be moving
-    data["segments"] = [{"twist": [0.3, 0.0, 0.0], "duration": 1.0}, {"twist": [0.0, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}]
-    path.write_text(yaml.safe_dump(data))
-    with pytest.raises(wbqp.StackFileError, match="follows|previous segment must be a stop"):
-        load_scenario(path)
+    drive_then_stand = [{"twist": [0.3, 0.0, 0.0], "duration": 1.0},
+                        {"twist": [0.0, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}]
+    _refused(tmp_path, "centauro_wheeled_straight", lambda d: d.update(segments=drive_then_stand),
+             "previous segment must be a stop")

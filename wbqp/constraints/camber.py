@@ -63,11 +63,6 @@ class Camber(Task):
             self._J[i] = np.cross(u, n) @ Jw
         return self._e.copy(), self._J
 
-    def compute_error(self) -> np.ndarray:
-        return self.evaluate()[0]
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.evaluate()[1].copy()
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.camber" for w in self.wheels]

@@ -152,11 +152,6 @@ class Contact(Task):
             self._J[k + 3 : k + 5] = (T @ kin.orientation_error_rate_map(e_o, w_e)) @ J6[3:]
         return self._e.copy(), self._J
 
-    def compute_error(self) -> np.ndarray:
-        return self.evaluate()[0]
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.evaluate()[1].copy()
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.{c}" for w in self.wheels for c in self.ROWS]

@@ -13,7 +13,8 @@ prints q̇ = −J⁺μe with e = x_des − x, which diverges; the plus sign is t
 
 ``indices`` selects rows of e; ``disabled_joints`` / ``enabled_joints`` zero columns of J
 (the task then cannot move those joints, e.g. eq. 25). A subclass writes only
-``compute_error`` and ``compute_jacobian`` (and ``set_target``); this base turns them into rows.
+``compute_error`` and ``compute_jacobian``, or ``evaluate`` (and ``set_target``); this base
+turns them into rows.
 """
 
 from __future__ import annotations
@@ -96,15 +97,20 @@ class Task(Term):
 
     # ------------------------------------------------------------------ math (subclasses)
     def compute_error(self) -> np.ndarray:
-        """e(q) = x_des − x(q), full dimension (dim,), at the robot's current configuration."""
-        raise NotImplementedError
+        """e(q) = x_des − x(q), full dimension (dim,), at the robot's current configuration (a new array)."""
+        if type(self).evaluate is Task.evaluate:
+            raise NotImplementedError(f"{type(self).__name__} defines neither compute_error nor evaluate")
+        return np.array(self.evaluate()[0])
 
     def compute_jacobian(self) -> np.ndarray:
-        """J(q) (dim, nv) with ė = ė_des − J q̇, before row selection and column masks."""
-        raise NotImplementedError
+        """J(q) (dim, nv) with ė = ė_des − J q̇, before row selection and column masks (a new array)."""
+        if type(self).evaluate is Task.evaluate:
+            raise NotImplementedError(f"{type(self).__name__} defines neither compute_jacobian nor evaluate")
+        return np.array(self.evaluate()[1])
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        """(e, J) in one pass; subclasses that share work between the two override this."""
+        """(e, J) in one pass. A subclass defines either this (when the two share work) or
+        ``compute_error`` and ``compute_jacobian``; the base derives the other side."""
         return self.compute_error(), self.compute_jacobian()
 
     def feedforward(self) -> np.ndarray:

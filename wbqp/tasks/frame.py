@@ -166,11 +166,6 @@ class Frame(Task):
             return errs[0], rows[0]
         return np.concatenate(errs), np.vstack(rows)
 
-    def compute_error(self) -> np.ndarray:
-        return self.evaluate()[0]
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.evaluate()[1]
 
     def scaled_error(self) -> np.ndarray:
         """Position rows: e_p. Orientation rows: w_e·e_o, which bounds the command (see the module docstring)."""

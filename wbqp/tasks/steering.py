@@ -204,11 +204,6 @@ class Steering(Task):
             self.command = self.heading.copy()
         return wrap(self.command - self.heading), self._J
 
-    def compute_error(self) -> np.ndarray:
-        return self.evaluate()[0]
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.evaluate()[1].copy()
 
     def limits(self) -> np.ndarray:
         """The reachable heading range (n, 2) [rad] of each wheel, on the commanded angle's branch.

@@ -93,11 +93,6 @@ class WheelFootprint(Task):
             self.target = self._X.copy()
         return self.target - self._X, self._J
 
-    def compute_error(self) -> np.ndarray:
-        return self.evaluate()[0].copy()
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.evaluate()[1].copy()
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.{c}" for w in self.wheels for c in "xy"]
