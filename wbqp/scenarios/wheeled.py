@@ -175,8 +175,7 @@ class WheeledRun(_Run):
 
     def _align(self, twist, P, seg: int, bar) -> int:
         """From standstill: steer for ``twist`` with the pelvis held until aligned (≤ ALIGN_MAX s); returns ticks."""
-        ref = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, P[2]) @ self.R0, np.array([P[0], P[1], self.z0]))
-        self.pelvis.set_target(ref, np.zeros(6))
+        self.pelvis.set_target(self._reference(P), np.zeros(6))
         self.steering.set_preview(twist)
         n = 0
         while n < round(ALIGN_MAX / self.dt):
@@ -196,8 +195,12 @@ class WheeledRun(_Run):
         self.align_ticks.append(n)
         return n
 
+    def _reference(self, P) -> pin.SE3:
+        """The pelvis target for the reference (x, y, yaw) ``P``: home height and tilt."""
+        return pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, P[2]) @ self.R0, np.array([P[0], P[1], self.z0]))
+
     def _base_feedback(self) -> None:
-        """The IK's base x, y and yaw ← the measured ones (roll, pitch, height and joints kept)."""
+        """Pull the IK's base x, y and yaw towards the measured ones by dt/τ (roll, pitch, height, joints kept)."""
         robot = self.robot
         Mm = robot.frame_placement(self.pelvis.distal_link, self.sim.measured_q())
         Mi = robot.frame_placement(self.pelvis.distal_link, self.q_d)
@@ -255,8 +258,7 @@ class WheeledRun(_Run):
                     c, sn = np.cos(phi_mid), np.sin(phi_mid)
                     v_world = np.array([c * twist[0] - sn * twist[1], sn * twist[0] + c * twist[1]])
                     # the target now, with its twist; the tick carries the robot to the next reference
-                    ref = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, P[2]) @ self.R0, np.array([P[0], P[1], self.z0]))
-                    self.pelvis.set_target(ref, np.array([v_world[0], v_world[1], 0.0, 0.0, 0.0, twist[2]]))
+                    self.pelvis.set_target(self._reference(P), np.array([v_world[0], v_world[1], 0.0, 0.0, 0.0, twist[2]]))
                     P += dt * np.array([v_world[0], v_world[1], twist[2]])
                     if self.feedback and seg["contacts"] == "rolling":
                         self._base_feedback()
@@ -277,17 +279,18 @@ class WheeledRun(_Run):
                 self.snapshot(f"{self.mode}, {seg['label']}, t = {k_all * dt:.1f} s")
                 if not upright:
                     break
-        return self._metrics(per_seg, self.lost, upright), {k: np.array(v) for k, v in self.log.items()}
+        return self._metrics(per_seg, upright), {k: np.array(v) for k, v in self.log.items()}
 
     def _measure(self, q, P, qdot, seg: int) -> np.ndarray:
         robot = self.robot
-        M = robot.frame_placement(self.pelvis.distal_link, q)
+        robot.update(q)  # one kinematics pass for the pelvis and the wheels
+        M = robot.frame_placement(self.pelvis.distal_link)
         d = M.translation[:2] - P[:2]
         yaw_err = float(wrap(_yaw(M.rotation) - P[2]))
         c, s = np.cos(P[2]), np.sin(P[2])
         along, across = c * d[0] + s * d[1], -s * d[0] + c * d[1]
         Minv = M.inverse()
-        wheel = np.array([np.linalg.norm((Minv * robot.frame_placement(w.wheel, q)).translation[:2] - f)
+        wheel = np.array([np.linalg.norm((Minv * robot.frame_placement(w.wheel)).translation[:2] - f)
                           for w, f in zip(robot.wheels, self.footprint)])
         steer = float(np.abs(qdot[self._steer_v]).max())
         self.record(t=(len(self.log.get("t", [])) + 1) * self.dt, segment=seg, ref_x=P[0], ref_y=P[1], ref_yaw=P[2],
@@ -305,12 +308,12 @@ class WheeledRun(_Run):
                 "wheel_error_max_m": float(rows[:, 2].max()),
                 "final": {"along_m": float(rows[-1, 3]), "across_m": float(rows[-1, 4]), "heading_rad": float(rows[-1, 5])}}
 
-    def _metrics(self, per_seg, lost, upright) -> dict:
+    def _metrics(self, per_seg, upright) -> dict:
         x, y = np.array(self.log["ref_x"]), np.array(self.log["ref_y"])
         last = per_seg[-1]["final"]
         return {
             "all_wheels_in_contact": bool((self._longest * self.dt <= LIFT_OFF).all()),
-            "contact_lost_ticks": {w.wheel: int(n) for w, n in zip(self.robot.wheels, lost)},
+            "contact_lost_ticks": {w.wheel: int(n) for w, n in zip(self.robot.wheels, self.lost)},
             "longest_contact_loss_s": float(self._longest.max() * self.dt),
             "max_steering_rate_rad_s": float(np.max(self.log["steering_rate"])),
             "final_longitudinal_error_m": last["along_m"], "final_lateral_error_m": last["across_m"],
