@@ -35,6 +35,7 @@ tasks:
   steering:
     type: Steering         # eq. 27-29: ICR steering angles with the wheel-position regulation
     twist_from: pelvis
+    footprint_from: footprint  # reshaping the footprint task's target steers the wheels there
     gain: 10.0             # 1/s
     rate_limit: 2.0        # rad/s
     regulation_gain: 1.0   # 1/s

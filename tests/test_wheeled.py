@@ -92,3 +92,26 @@ def test_steering_twist_source_is_checked(robot):
         steer.set_target((0.1, 0.0, 0.0))
     with pytest.raises(wbqp.InvalidInput, match="rate_limit"):
         Steering(robot, rate_limit=0.0)
+
+
+def test_reshaping_the_footprint_while_driving(robot):
+    """§3.2: the footprint task's new target (10 cm wider) is reached while the pelvis drives on at 0.2 m/s."""
+    stack = wbqp.load_stack("centauro_wheeled", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    q = robot.home()
+    M0 = robot.frame_placement("pelvis", q)
+    v = 0.2
+    stack.task("pelvis").set_trajectory(
+        lambda t: (pin.SE3(M0.rotation, M0.translation + [v * t, 0.0, 0.0]), np.array([v, 0, 0, 0, 0, 0])))
+    foot = stack.task("footprint")
+    for k in range(6000):
+        if k == 500:
+            wider = foot.target.reshape(-1, 2) * [1.0, 1.0 + 0.05 / 0.35]  # each wheel 5 cm further out
+            foot.set_target(wider)
+        q_prev = q
+        qdot, q = ctrl.step(q)
+    assert np.abs(foot.error).max() < 5e-3, foot.error  # the polygon was reshaped ...
+    assert np.abs(stack.task("pelvis").error[:3]).max() < 1e-2  # ... while the pelvis kept its path
+    assert np.abs(stack.task("steering").heading).max() < 0.05  # and the wheels steered back straight
+    for w in robot.wheels:
+        assert np.abs(robot.contact_jacobian(q_prev, w.wheel)[:2] @ qdot).max() < 1e-9  # not slipping

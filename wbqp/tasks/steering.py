@@ -23,8 +23,11 @@ too weak to matter, commands unbounded rates. This task gives the joint its own 
 e.g. the ``Pelvis`` task, whose twist is in world axes):
 
 1. (at standstill, the :meth:`set_preview` twist instead, to align the wheels before a start)
-   the contact points p_i and their reference footprint p_i,ref (the first tick's unless
-   :meth:`set_footprint`), both in the base heading frame [m];
+   the contact points p_i and their reference footprint p_i,ref (the target of the
+   ``WheelFootprint`` task named ``footprint_from``, so that reshaping the polygon with it
+   steers the wheels to their new places; else the first tick's, or :meth:`set_footprint`),
+   both in the base heading frame [m] (a footprint task's centres in its base-link axes
+   are the same x, y on flat ground with a level base);
 2. the wheel-position regulation ṗ_i,rel = K_w (p_i,ref − p_i) (``regulation_gain`` K_w [1/s]);
 3. β_des = :func:`wbqp.control.steering_angles` (eq. 27/28 with the corrected sign, plus
    ṗ_rel: eq. 29), with the β / β + π choice inside the steering joint's limits (less
@@ -65,7 +68,7 @@ class Steering(Task):
     def __init__(self, robot, name: str | None = "steering", *, wheels: Sequence[str] | None = None,
                  base_link: str | None = None, twist_from: str | None = None, normal: Sequence[float] = (0.0, 0.0, 1.0),
                  rate_limit: float = 2.0, dead_zone: float = 0.01, regulation_gain: float = 1.0,
-                 limit_margin: float = 0.05, feedback: bool = True, gain=10.0, indices: Sequence[int] | None = None,
+                 limit_margin: float = 0.05, feedback: bool = True, footprint_from: str | None = None, gain=10.0, indices: Sequence[int] | None = None,
                  disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
                  active: bool = True):
         from .pelvis import root_link
@@ -84,6 +87,9 @@ class Steering(Task):
         if twist_from is not None and not isinstance(twist_from, str):
             raise InvalidInput(f"{name}: twist_from is the name of a task in the stack, got {twist_from!r}")
         self.twist_from = twist_from
+        if footprint_from is not None and not isinstance(footprint_from, str):
+            raise InvalidInput(f"{name}: footprint_from is the name of a WheelFootprint task in the stack, got {footprint_from!r}")
+        self.footprint_from = footprint_from
         self.feedback = bool(feedback)
         self.normal = kin.unit_normal(normal)
         self._T = kin.plane_basis(self.normal)
@@ -145,6 +151,23 @@ class Steering(Task):
     def reset(self) -> None:
         """Take the commanded angles and the footprint from the next tick's state."""
         self.command, self.footprint = None, None
+
+    def _footprint_from_task(self) -> None:
+        """footprint ← the target of the WheelFootprint task ``footprint_from`` (once it has one)."""
+        from .wheel_footprint import WheelFootprint
+
+        src = self._stack.task(self.footprint_from) if self._stack is not None else None
+        if not isinstance(src, WheelFootprint) or src.base_link != self.base_link:
+            raise InvalidInput(f"{self.name}: footprint_from={self.footprint_from!r} must name a WheelFootprint task of "
+                               f"the stack with base_link {self.base_link!r}")
+        if src.target is None:
+            return
+        names = [w.wheel for w in src.wheels]
+        missing = [w.wheel for w in self.wheels if w.wheel not in names]
+        if missing:
+            raise InvalidInput(f"{self.name}: footprint task {src.name!r} has no target for {missing}; it has {names}")
+        xy = src.target.reshape(-1, 2)
+        self.footprint = np.array([xy[names.index(w.wheel)] for w in self.wheels])
 
     def desired_twist(self) -> np.ndarray:
         """The twist (3,) [m/s, m/s, rad/s] the wheels are steered for, in the base heading frame."""
@@ -227,6 +250,8 @@ class Steering(Task):
         twist = self.desired_twist()
         if self.preview is not None and max(np.hypot(twist[0], twist[1]), abs(twist[2])) < self.dead_zone:
             twist = self.preview  # standstill (up to the pelvis task's small corrections)
+        if self.footprint_from is not None:
+            self._footprint_from_task()
         if self.footprint is None:
             self.footprint = self.points.copy()
         rel = self.regulation_gain * (self.footprint - self.points)
