@@ -53,7 +53,7 @@ import pinocchio as pin
 
 from ..control.steering import steering_angles, wrap
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_array, finite_float, register
+from ..terms import finite_array, finite_float, key_error, register
 from . import _kinematics as kin
 from .base import Task
 from .wheel_footprint import wheel_specs
@@ -68,9 +68,9 @@ class Steering(Task):
     def __init__(self, robot, name: str | None = "steering", *, wheels: Sequence[str] | None = None,
                  base_link: str | None = None, twist_from: str | None = None, normal: Sequence[float] = (0.0, 0.0, 1.0),
                  rate_limit: float = 2.0, dead_zone: float = 0.01, regulation_gain: float = 1.0,
-                 limit_margin: float = 0.05, feedback: bool = True, footprint_from: str | None = None, gain=10.0, indices: Sequence[int] | None = None,
-                 disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
-                 active: bool = True):
+                 limit_margin: float = 0.05, feedback: bool = True, footprint_from: str | None = None,
+                 gain=10.0, indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 enabled_joints: Sequence[str] | None = None, active: bool = True):
         from .pelvis import root_link
 
         self.wheels = wheel_specs(robot, wheels)
@@ -84,12 +84,10 @@ class Steering(Task):
         except FrameNotFound as exc:
             exc.key = "base_link"
             raise
-        if twist_from is not None and not isinstance(twist_from, str):
-            raise InvalidInput(f"{name}: twist_from is the name of a task in the stack, got {twist_from!r}")
-        self.twist_from = twist_from
-        if footprint_from is not None and not isinstance(footprint_from, str):
-            raise InvalidInput(f"{name}: footprint_from is the name of a WheelFootprint task in the stack, got {footprint_from!r}")
-        self.footprint_from = footprint_from
+        for key, value in (("twist_from", twist_from), ("footprint_from", footprint_from)):
+            if value is not None and not isinstance(value, str):
+                raise key_error(key, f"{name}: {key} is the name of a task in the stack, got {value!r}")
+        self.twist_from, self.footprint_from = twist_from, footprint_from
         self.feedback = bool(feedback)
         self.normal = kin.unit_normal(normal)
         self._T = kin.plane_basis(self.normal)
