@@ -36,12 +36,12 @@ def test_pure_rotation_puts_every_wheel_tangent_to_its_circle(points, omega):
     assert np.all(np.sum(d * v, axis=1) > 0)
 
 
-def test_the_printed_eq28_steers_some_wheels_off_their_circle():
-    """The report's "+ y_ci φ̇" (the sign slip): under a pure rotation two wheels come out radial, not tangent."""
+def test_the_printed_eq28_steers_the_wheels_off_their_circle():
+    """The report's "+ y_ci φ̇" (the sign slip): under a pure rotation the wheels come out radial, not tangent."""
     x, y = HOME[:, 0], HOME[:, 1]
     printed = np.arctan2(x * 1.0, y * 1.0)  # eq. 28 as printed with φ = 0, ẋ = ẏ = 0, φ̇ = 1
     tangency = np.abs(np.sum(_dirs(printed) * HOME, axis=1)) / np.linalg.norm(HOME, axis=1)
-    assert tangency.max() > 0.99  # radial: |cos| = 1
+    assert tangency.min() > 0.99  # every wheel of the square footprint radial: |cos| = 1
 
 
 def test_a_finite_icr_lies_on_every_wheel_axle():
