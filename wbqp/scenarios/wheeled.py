@@ -21,15 +21,16 @@ File keys (``scenario: wheeled``; schema and examples in ``docs/scenarios.md``):
   shortens it with the segments, so a short run reaches the same velocities.
 * ``base_feedback`` (default true, i.e. 0.2 s): in the MuJoCo modes, the planar pose (x, y,
   yaw) of the IK's floating base is pulled towards the measured one while rolling, with
-  this time constant [s] (each tick by dt/τ of the difference; ``false`` turns it off). The
-  IK integrates q_d kinematically, as the report's does; on wheels the base's planar pose
-  is the one thing no joint servo makes the robot follow, so without the correction the
-  simulated robot and the IK's model drift apart (at 0.55 rad/s on the 2 m circle, 0.2 m
-  in 6 s). A real robot takes it from odometry or localisation. The time constant
-  matters: resetting the pose to the measured one every tick (τ = dt) feeds the
-  transmissions' fast motion back at full gain, and on the 2 m circle at 0.05 rad/s a
-  limit cycle grew to 3.8 mm peak-to-peak in 16 s (wheels bouncing at higher speeds);
-  with τ = 0.2 s it stays below 0.01 mm (``python benchmarks/wheeled_base_feedback.py``).
+  this time constant [s] (each tick by dt/τ of the difference; ``false`` turns it off).
+  The IK integrates q_d kinematically, as the report's does; on wheels the base's planar
+  pose is the one thing no joint servo makes the robot follow, so without the correction
+  the simulated robot and the IK's model drift apart (8.6 mm in 16 s at 0.05 rad/s on the
+  2 m circle, growing steadily). A real robot takes it from odometry or localisation. The
+  time constant matters: resetting the pose to the measured one every tick (τ = dt) feeds
+  the transmissions' fast motion back at full gain. At 0.05 rad/s a limit cycle then grew
+  to 3.8 mm peak-to-peak in 16 s, where τ = 0.2 s stays below 0.01 mm
+  (``python benchmarks/wheeled_sim_choices.py``); over the whole circle file with
+  ``base_feedback: 0.001`` the rear wheels were off the floor for up to 84 ms at a time.
 * ``modes``: ``with_centralised``, ``without_centralised`` (the series-elastic MuJoCo model)
   and ``kinematic`` (the IK alone: the measured state is q_d).
 
