@@ -295,3 +295,13 @@ def test_orientation_error_equals_eq19_term_by_term(rng):
         e, w_e = kin.orientation_error(R_des, R)
         np.testing.assert_allclose(e, e19, atol=1e-12)
         assert np.isclose(w_e, wd * w + vd @ v) and w_e >= 0
+
+
+def test_frame_hold_offset_moves_the_held_target(robot):
+    q = robot.home()
+    robot.update(q)
+    hand = wbqp.tasks.Frame(robot, "arm1_8", hold_offset=[0.4, 0.0, -0.1])
+    e = hand.compute_error()
+    assert np.allclose(e[:3], [0.4, 0.0, -0.1]) and np.allclose(e[3:], 0.0)
+    with pytest.raises(wbqp.InvalidInput, match="hold_offset"):
+        wbqp.tasks.Frame(robot, "arm1_8", hold_offset=[0.4, 0.0])

@@ -51,12 +51,14 @@ class Frame(Task):
 
     ``position`` / ``orientation`` choose the parts (position rows x, y, z first, then
     orientation rows rx, ry, rz); ``indices`` selects among those rows. Until
-    :meth:`set_target` is called, the target is the pose at the first tick (hold).
+    :meth:`set_target` is called, the target is the pose at the first tick (hold), its
+    position moved by ``hold_offset`` [m, base axes] (default zero; e.g. a reach target
+    relative to where the hand starts, in a stack file).
     """
 
     def __init__(self, robot, distal_link: str, name: str | None = None, *, base_link: str = "world",
                  position: bool = True, orientation: bool = True, point: Sequence[float] = (0.0, 0.0, 0.0),
-                 gain=1.0, indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
+                 hold_offset: Sequence[float] = (0.0, 0.0, 0.0), gain=1.0, indices: Sequence[int] | None = None, disabled_joints: Sequence[str] | None = None,
                  enabled_joints: Sequence[str] | None = None, active: bool = True, default_disabled: Sequence[str] = ()):
         if not (position or orientation):
             raise key_error("position", f"{name or distal_link}: a Frame task needs position and/or orientation")
@@ -68,6 +70,7 @@ class Frame(Task):
         self.base_link = base_link
         self._bid = None if base_link == "world" else _frame_id(robot, base_link, "base_link")
         self.point = finite_vector(point, "point", 3)
+        self.hold_offset = finite_vector(hold_offset, "hold_offset", 3)  # m, base axes
         self._twist = np.zeros(6)  # target twist [m/s, rad/s], base axes
         super().__init__(robot, name or distal_link, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active, default_disabled=default_disabled)
@@ -147,7 +150,7 @@ class Frame(Task):
     def _state(self):
         p, R, Jv, Jw = self._kinematics()
         if self.p_des is None:
-            self.p_des = p.copy()
+            self.p_des = p + self.hold_offset
         if self.R_des is None:
             self.R_des = R.copy()
         return p, R, Jv, Jw
