@@ -63,15 +63,20 @@ def test_steering_holds_in_the_dead_zone_and_limits_the_joint_range(robot):
     assert lim[0, 0] == pytest.approx(-(2.5384 - 0.05 - 0.746874), abs=1e-4)
 
 
-def test_rolling_drive_spins_the_wheels_without_slip(robot):
-    """Pelvis forward at 0.3 m/s on rolling contacts: spin rates = forward_sign·v/r, rim points still, camber 0."""
+def _driving_forward(robot, v: float):
+    """The shipped wheeled stack at home, its pelvis target moving forward at ``v`` [m/s]: (stack, controller, q)."""
     stack = wbqp.load_stack("centauro_wheeled", robot)
-    ctrl = wbqp.IKController(robot, stack)
     q = robot.home()
     M0 = robot.frame_placement("pelvis", q)
-    v = 0.3
     stack.task("pelvis").set_trajectory(
         lambda t: (pin.SE3(M0.rotation, M0.translation + [v * t, 0.0, 0.0]), np.array([v, 0, 0, 0, 0, 0])))
+    return stack, wbqp.IKController(robot, stack), q
+
+
+def test_rolling_drive_spins_the_wheels_without_slip(robot):
+    """Pelvis forward at 0.3 m/s on rolling contacts: spin rates = forward_sign·v/r, rim points still, camber 0."""
+    v = 0.3
+    stack, ctrl, q = _driving_forward(robot, v)
     for _ in range(500):
         qdot, q_next = ctrl.step(q)
         for w in robot.wheels:
@@ -95,14 +100,9 @@ def test_steering_twist_source_is_checked(robot):
 
 
 def test_reshaping_the_footprint_while_driving(robot):
-    """§3.2: the footprint task's new target (10 cm wider) is reached while the pelvis drives on at 0.2 m/s."""
-    stack = wbqp.load_stack("centauro_wheeled", robot)
-    ctrl = wbqp.IKController(robot, stack)
-    q = robot.home()
-    M0 = robot.frame_placement("pelvis", q)
+    """§3.2: the footprint task's new target (each wheel 5 cm further out) is reached while the pelvis drives on at 0.2 m/s."""
     v = 0.2
-    stack.task("pelvis").set_trajectory(
-        lambda t: (pin.SE3(M0.rotation, M0.translation + [v * t, 0.0, 0.0]), np.array([v, 0, 0, 0, 0, 0])))
+    stack, ctrl, q = _driving_forward(robot, v)
     foot = stack.task("footprint")
     for k in range(6000):
         if k == 500:
