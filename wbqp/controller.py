@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from .errors import InvalidInput
 from .hqp import InfeasibleHardConstraints, Level, NoSolutionFound, Solver
@@ -131,7 +132,7 @@ class IKController:
         t2 = time.perf_counter()
         x, status, info = self._solve(levels, hard, numbers)
         t3 = time.perf_counter()
-        q_next = self.robot.integrate(q, x, self.dt)
+        q_next = pin.integrate(self.robot.model, self.robot.q, x * self.dt)  # q validated by update(), x finite
         self.qdot = x
         t4 = time.perf_counter()
         self._last = (numbers, x, status, info, {"update": t1 - t0, "assemble": t2 - t1, "solve": t3 - t2,
@@ -147,7 +148,7 @@ class IKController:
         if not levels:  # hard rows only: they still need a solve (min-norm x within them)
             solve_levels = [Level(A=np.zeros((1, self.robot.nv)), b=np.zeros(1), name="empty")]
         try:
-            sol = self.solver.solve(solve_levels, hard)
+            sol = self.solver.solve(solve_levels, hard, costs=False, checked=True)
         except (InfeasibleHardConstraints, NoSolutionFound) as exc:
             if self.on_failure == "raise":
                 raise
@@ -157,7 +158,7 @@ class IKController:
         if any(s in _FAILED for s in sol.status):
             log.warning("t = %.4f s: level status %s", self.t, dict(zip(numbers, sol.status)) or sol.status)
         info = dict(sol.info)
-        info["costs"] = dict(zip(numbers, sol.costs.tolist()))
+        info["levels"] = levels  # the level costs are computed by report(), when asked
         return sol.x, status, info
 
     def report(self) -> Report:
@@ -172,7 +173,9 @@ class IKController:
                     continue
                 terms.append(TermReport(term.name, term.describe(), self.stack.level_of(term.name),
                                         self.stack.weight(term.name), term.errors(), _residual(term, x)))
-            costs = info.get("costs", {k: 0.0 for k in numbers})
+            levels = info.get("levels")
+            costs = ({k: lvl.cost(x) for k, lvl in zip(numbers, levels)} if levels is not None
+                     else {k: 0.0 for k in numbers})
             self._report = Report(self.t, self.solver.backend.name, terms, costs, status, timings,
-                                  {k: v for k, v in info.items() if k != "costs"})
+                                  {k: v for k, v in info.items() if k != "levels"})
         return self._report

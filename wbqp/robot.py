@@ -226,7 +226,7 @@ class RobotModel:
 
     def _com_update(self) -> None:
         if not self._com_valid:
-            pin.jacobianCenterOfMass(self.model, self.data, self._q, False)
+            pin.jacobianCenterOfMass(self.model, self.data, False)  # the kinematics of update()
             m0 = self._fixed_inertia.mass
             if m0 > 0.0:  # the links welded to the universe: fixed in the world
                 moving = self.total_mass - m0

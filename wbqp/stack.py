@@ -25,6 +25,10 @@ from .hqp import Level
 from .terms import Term, finite_float, finite_vector
 
 
+def _rows(M) -> int:
+    return 0 if M is None else M.shape[0]
+
+
 def _entry(item):
     """(term, weight) from a term or a (term, weight) pair."""
     if isinstance(item, Term):
@@ -50,6 +54,7 @@ class Stack:
         self._levels: list[list[Term]] = []
         self._weights: dict[str, float | np.ndarray] = {}
         self._hard: list[Term] = []
+        self._layout = None  # (row layout, (buffers, per-group Level)) of the last tick, reused while it holds
         self._terms: dict[str, Term] = {}
         self.robot = None  # the RobotModel every term is built for (set by the first term)
         if isinstance(levels, Term) or (isinstance(levels, tuple) and len(levels) == 2 and isinstance(levels[0], Term)):
@@ -141,6 +146,7 @@ class Stack:
 
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
+        self._layout = None  # the weights are part of the cached layout
         term = self.task(name)
         if term in self._hard:
             raise InvalidInput(f"{name!r} is a hard constraint: it has no weight")
@@ -199,7 +205,10 @@ class Stack:
         """Compute every active term and group the rows (robot updated at q beforehand).
 
         Returns (levels, hard, level_numbers): the hqp levels that have rows, the hard
-        level (or None), and the stack level number of each returned level.
+        level (or None), and the stack level number of each returned level. The levels'
+        arrays are views of buffers the stack keeps and refills every tick while the row
+        layout (the active terms and their row counts) stays the same; they are valid
+        until the next call.
         """
         for term in self._terms.values():
             if term.active:
@@ -207,36 +216,96 @@ class Stack:
                     raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
                                        f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
                 term.compute(dt, t)
-        out, numbers = [], []
-        for k, lvl in enumerate(self._levels):
-            terms = [term for term in lvl if term.active]
-            level = self._level(terms, f"level {k + 1}", weighted=True) if terms else None
-            if level is not None:
+        groups = [[term for term in lvl if term.active] for lvl in self._levels]
+        groups.append([term for term in self._hard if term.active])
+        layout = tuple((term, _rows(term.A), _rows(term.C)) for g in groups for term in g)
+        if self._layout is None or self._layout[0] != layout:
+            self._layout = (layout, self._allocate(groups, layout))
+        buffers, plan = self._layout[1]
+        E, e, C, lo, hi = buffers
+        i = j = 0
+        for term, me, mi in layout:
+            if me:
+                E[i : i + me] = term.A
+                e[i : i + me] = term.b
+                i += me
+            if mi:
+                C[j : j + mi] = term.C
+                lo[j : j + mi] = term.lower
+                hi[j : j + mi] = term.upper
+                j += mi
+        # one finiteness check for every row (the sums are finite unless an entry is not, or they overflow)
+        if not np.isfinite(E.sum() + e.sum() + C.sum()) or np.isnan(lo.sum() + hi.sum()):
+            self._refuse_non_finite(layout)
+        out, numbers, hard = [], [], None
+        for k, (level, terms) in enumerate(plan):
+            if level is None:
+                continue
+            if terms is not None:  # a level whose weights may change from tick to tick
+                level.weights = self._level_weights(terms, level.weights)
+            if k == len(plan) - 1:
+                hard = level
+            else:
                 out.append(level)
                 numbers.append(k + 1)
-        hard_terms = [term for term in self._hard if term.active]
-        hard = self._level(hard_terms, "hard", weighted=False) if hard_terms else None
         return out, hard, numbers
 
-    def _level(self, terms: list[Term], name: str, weighted: bool) -> Level | None:
-        A, b, C, lo, hi, w_eq, w_in = [], [], [], [], [], [], []
+    def _allocate(self, groups, layout):
+        """Buffers for a row layout and one Level per group (views of the buffers)."""
+        m_eq = sum(me for _, me, _ in layout)
+        m_in = sum(mi for _, _, mi in layout)
+        nv = self.robot.nv if self.robot is not None else 0
+        E, e = np.zeros((m_eq, nv)), np.zeros(m_eq)
+        C, lo, hi = np.zeros((m_in, nv)), np.zeros(m_in), np.zeros(m_in)
+        plan, i, j = [], 0, 0
+        for k, terms in enumerate(groups):
+            me = sum(_rows(t.A) for t in terms)
+            mi = sum(_rows(t.C) for t in terms)
+            hard = k == len(groups) - 1
+            if not me and not mi:
+                plan.append((None, None))
+                continue
+            name = "hard" if hard else f"level {k + 1}"
+            level = Level.trusted(E[i : i + me] if me else None, e[i : i + me] if me else None,
+                                  C[j : j + mi] if mi else None, lo[j : j + mi] if mi else None,
+                                  hi[j : j + mi] if mi else None, None, name)
+            level.weights = np.ones(me + mi)
+            static = all(np.ndim(self._weights.get(t.name, 1.0)) == 0 and self._weights.get(t.name, 1.0) == 1.0
+                         and type(t).row_weights is Term.row_weights for t in terms)
+            if not hard and not static:
+                level.weights = self._level_weights(terms, level.weights)
+            plan.append((level, None if hard or static else terms))
+            i, j = i + me, j + mi
+        return (E, e, C, lo, hi), plan
+
+    def _level_weights(self, terms: list[Term], current: np.ndarray) -> np.ndarray:
+        """The level's row weights (stack weight × the term's own), equality rows first."""
+        plain = True
         for term in terms:
-            w = self._row_weights(term) if weighted else None
-            if term.A is not None and term.A.shape[0]:
-                A.append(term.A)
-                b.append(term.b)
-                w_eq.append(w[: term.A.shape[0]] if w is not None else None)
-            if term.C is not None and term.C.shape[0]:
-                C.append(term.C)
-                lo.append(term.lower)
-                hi.append(term.upper)
-                w_in.append(w[-term.C.shape[0]:] if w is not None else None)
-        if not A and not C:
-            return None
-        weights = np.concatenate(w_eq + w_in) if weighted else None
-        return Level(np.vstack(A) if A else None, np.concatenate(b) if b else None,
-                     np.vstack(C) if C else None, np.concatenate(lo) if lo else None,
-                     np.concatenate(hi) if hi else None, weights=weights, name=name, copy=False)
+            w = self._weights.get(term.name, 1.0)
+            if np.ndim(w) != 0 or w != 1.0 or term.row_weights() is not None:
+                plain = False
+                break
+        if plain:
+            if not (current == 1.0).all():
+                current = np.ones(current.size)
+            return current
+        w_eq, w_in = [], []
+        for term in terms:
+            full = self._row_weights(term)
+            me = _rows(term.A)
+            w_eq.append(full[:me])
+            w_in.append(full[me:])
+        return np.concatenate(w_eq + w_in)
+
+    def _refuse_non_finite(self, layout) -> None:
+        for term, me, mi in layout:
+            for key, arr in (("A", term.A if me else None), ("b", term.b if me else None), ("C", term.C if mi else None)):
+                if arr is not None and not np.isfinite(arr).all():
+                    bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
+                    raise InvalidInput(f"{term.name}: its rows ({key}) have non-finite entries at {bad} this tick")
+            if mi and (np.isnan(term.lower).any() or np.isnan(term.upper).any()):
+                raise InvalidInput(f"{term.name}: its bounds have NaN entries this tick")
 
     def _row_weights(self, term: Term) -> np.ndarray:
         m = (term.A.shape[0] if term.A is not None else 0) + (term.C.shape[0] if term.C is not None else 0)

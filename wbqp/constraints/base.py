@@ -59,14 +59,16 @@ class Constraint(Term):
         raise NotImplementedError
 
     def compute(self, dt: float, t: float = 0.0) -> None:
-        self._follow(t)
+        if self._trajectory is not None:
+            self._follow(t)
         g = self.compute_value()
         self.value = g
         lo, hi = self.bounds()
         self.C = self.compute_jacobian()
-        with np.errstate(invalid="ignore"):  # ±inf bounds stay ±inf
-            self.lower = np.where(np.isfinite(lo), self._gain * (lo - g), -np.inf)
-            self.upper = np.where(np.isfinite(hi), self._gain * (hi - g), np.inf)
+        k = self._gain
+        # ±inf bounds stay ±inf (k > 0 for every constraint with bounds; k·(±inf − g) = ±inf)
+        self.lower = k * (lo - g)
+        self.upper = k * (hi - g)
         self._computed = True
 
     def margins(self) -> np.ndarray:

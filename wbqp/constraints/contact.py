@@ -39,6 +39,9 @@ from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_array, register
 
 
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
 @register
 class Contact(Task):
     """Fixed wheel contacts (rows wheel_i.x, .y, .z, .ta, .tb per wheel). Default: every wheel."""
@@ -78,7 +81,7 @@ class Contact(Task):
         self._J = np.zeros((self.dim, self.robot.nv))
         self._e = np.zeros(self.dim)
         if hasattr(self, "indices"):  # online: the row set changed
-            self.indices = np.arange(self.dim)
+            self.set_indices(None)
             self._velocity = np.zeros(self.dim)
             self.error = np.zeros(self.dim)
 
@@ -132,25 +135,33 @@ class Contact(Task):
         """The anchored contact points (f, 3) [m, world] (NaN for a wheel not anchored yet)."""
         return np.array([a[0] if a[0] is not None else np.full(3, np.nan) for a in self._anchors]).reshape(-1, 3)
 
+    def set_indices(self, indices) -> None:
+        super().set_indices(indices)
+        #: whether a tilt row is selected (when none is, evaluate skips the orientation errors)
+        self._tilt = bool((self.indices % len(self.ROWS) >= 3).any())
+
     # ------------------------------------------------------------------ math
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        robot, r, T = self.robot, self.robot.wheel_radius, self._T
+        robot = self.robot
+        model, data, e, J = robot.model, robot.data, self._e, self._J
+        offset = robot.wheel_radius * self.normal
+        tilt = self._tilt
         for i, fid in enumerate(self._fids):
-            oMf = robot.data.oMf[fid]
-            p = oMf.translation - r * self.normal
+            oMf = data.oMf[fid]
             anchor = self._anchors[i]
             if anchor[0] is None:
-                anchor[0] = p.copy()
+                anchor[0] = oMf.translation - offset
             if anchor[1] is None:
-                anchor[1] = oMf.rotation.copy()
-            e_o, w_e = kin.orientation_error(anchor[1], oMf.rotation)
-            J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                anchor[1] = oMf.rotation.copy()  # oMf's arrays are views of pinocchio's data
+            J6 = pin.getFrameJacobian(model, data, fid, _LWA)
             k = 5 * i
-            self._e[k : k + 3] = anchor[0] - p
-            self._e[k + 3 : k + 5] = T @ e_o
-            self._J[k : k + 3] = J6[:3]
-            self._J[k + 3 : k + 5] = (T @ kin.orientation_error_rate_map(e_o, w_e)) @ J6[3:]
-        return self._e.copy(), self._J
+            e[k : k + 3] = anchor[0] + offset - oMf.translation
+            J[k : k + 3] = J6[:3]
+            if tilt:
+                e_o, w_e = kin.orientation_error(anchor[1], oMf.rotation)
+                e[k + 3 : k + 5] = self._T @ e_o
+                J[k + 3 : k + 5] = (self._T @ kin.orientation_error_rate_map(e_o, w_e)) @ J6[3:]
+        return e.copy(), J
 
 
     def row_labels(self) -> list[str]:
@@ -160,9 +171,11 @@ class Contact(Task):
         if not self.wheels or not self._computed:
             return []
         e = self.error.reshape(-1, 5)
-        tilt = float(np.linalg.norm(e[:, 3:], axis=1).max())
-        return [("position", float(np.linalg.norm(e[:, :3], axis=1).max()), "m"),
-                ("tilt", 2.0 * float(np.arcsin(min(1.0, tilt))), "rad")]
+        out = [("position", float(np.linalg.norm(e[:, :3], axis=1).max()), "m")]
+        if self._tilt:  # the tilt rows are computed only when one is selected
+            tilt = float(np.linalg.norm(e[:, 3:], axis=1).max())
+            out.append(("tilt", 2.0 * float(np.arcsin(min(1.0, tilt))), "rad"))
+        return out
 
     def describe(self) -> str:
         return f"Contact({','.join(w.wheel for w in self.wheels)})"

@@ -99,3 +99,99 @@ def polish_active_set(K, d, G, lo, hi, y, rank_tol: float = RANK_TOL, active=Non
         active = active | violated
         near_lo = np.where(violated, Gn < lo, near_lo)
     return y
+
+
+
+def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL) -> np.ndarray:
+    """The minimum-norm lexicographic least-squares x (n,) of stacked equality levels.
+
+    ``B`` (m, n) stacks the levels' (weighted) rows, level 1 first, ``c`` (m,) their
+    right-hand sides and ``sizes`` the number of rows of each level. Level k minimises
+    ‖B_k x − c_k‖ over the minimisers of the levels above; of the final set x has the
+    minimum norm. ``B`` and ``c`` are overwritten.
+
+    One pass of column-pivoted Householder QRs (no explicit nullspace basis, no SVD), in
+    the spirit of the complete orthogonal decomposition of Escande, Mansard and Wieber
+    (IJRR 2014). In the coordinates w left free by the levels above, level k's block is
+    factorised Bₖᵀ P = Q R: its rows fix the first rank(Bₖ) coordinates of Qᵀw, and the
+    rows of the levels below are carried into the new coordinates by one ``ormqr``. A
+    block with at least as many rows as free coordinates is factorised as Bₖ P = Q R
+    instead (an ordinary least-squares problem; when it has full column rank nothing is
+    left free and the levels below cannot change x). x is the reflectors applied back to
+    the coordinates, the free ones at zero: the minimum-norm point of the final set.
+
+    Levels that together have independent rows are all met exactly, whatever their order,
+    so the longest prefix of levels that fits in n rows is first tried as one block; if
+    its rows turn out dependent the levels are taken one by one.
+    """
+    n = B.shape[1]
+    sizes = [int(s) for s in sizes if s]
+    k, total = 0, 0
+    while k < len(sizes) and total + sizes[k] <= n:
+        total += sizes[k]
+        k += 1
+    if k > 1:
+        y = _lexicographic(B, c, [total, *sizes[k:]], tol, first_exact=True)
+        if y is not None:
+            return y
+    return _lexicographic(B, c, sizes, tol)
+
+
+def _lexicographic(B, c, sizes, tol, first_exact=False):
+    """See :func:`lexicographic_lstsq`; with ``first_exact``, None if block 1 is rank-deficient."""
+    n = B.shape[1]
+    x = np.zeros(n)
+    Z = None  # orthonormal basis (n, r) of the coordinates still free (None: all, the identity)
+    row = 0
+    for k, mk in enumerate(sizes):
+        r = n if Z is None else Z.shape[1]
+        if r == 0:
+            break
+        Bk = B[row : row + mk]
+        row += mk
+        M = Bk if Z is None else Bk @ Z  # (mk, r): the level in the free coordinates
+        rhs = c[row - mk : row] - Bk @ x if k else c[:mk]
+        if mk >= r:  # as many rows as free coordinates: an ordinary least-squares problem
+            qr, jpvt, tau, _, _ = _geqp3(M)
+            if _rank_of(qr, tol) == r:  # full column rank: z unique, nothing left free below
+                qtr = _ormqr(b"L", b"T", qr, tau, rhs[:, None], 64)[0][:r, 0]
+                u, _ = _trtrs(qr[:r, :r], qtr)
+                z = np.empty(r)
+                z[jpvt - 1] = u
+                x += z if Z is None else Z @ z
+                return x
+        qr, jpvt, tau, _, _ = _geqp3(M.T)  # Mᵀ P = Q R
+        kk = _rank_of(qr, tol)
+        if first_exact and k == 0 and kk < mk:
+            return None
+        if kk == 0:
+            continue
+        rp = rhs[jpvt - 1]
+        if kk == mk:
+            u, _ = _trtrs(qr[:kk, :kk], rp, trans=1)
+        else:  # dependent rows: min ‖R[:kk]ᵀ u − Pᵀ rhs‖, (mk × kk) of full column rank
+            u = np.linalg.lstsq(np.triu(qr[:kk]).T, rp, rcond=None)[0]
+        V, refl, t = np.zeros((r, 1 + r - kk)), qr[:, :kk], tau[:kk]
+        V[:kk, 0] = u
+        V[kk:, 1:] = _EYE[: r - kk, : r - kk] if r - kk <= _EYE.shape[0] else np.eye(r - kk)
+        V = _ormqr(b"L", b"N", refl, t, V, 64 * V.shape[1])[0]  # [Q₁u | Q₂]: the step and the new free basis
+        if Z is None:
+            x += V[:, 0]
+            Z = V[:, 1:]
+        else:
+            x += Z @ V[:, 0]
+            Z = Z @ V[:, 1:]
+    return x
+
+
+_EYE = np.eye(256)
+
+
+def _rank_of(qr: np.ndarray, tol: float) -> int:
+    d = np.abs(qr.diagonal())
+    return int(np.count_nonzero(d > tol * max(1.0, d[0]))) if d.size else 0
+
+
+_geqp3 = scipy.linalg.lapack.dgeqp3
+_trtrs = scipy.linalg.lapack.dtrtrs
+_ormqr = scipy.linalg.lapack.dormqr

@@ -104,6 +104,25 @@ class Level:
                 raise InvalidInput(f"level {name!r}: weights must be finite and non-negative")
             self.weights = w
 
+    @classmethod
+    def trusted(cls, A, b, C, lower, upper, weights, name: str) -> Level:
+        """A level from arrays a caller has already shaped (float, consistent sizes, lower ≤ upper).
+
+        The per-tick constructor of :class:`wbqp.Stack`: it skips the shape checks but
+        still refuses non-finite rows (NaN bounds included), naming the level.
+        """
+        self = cls.__new__(cls)
+        for key, arr in (("A", A), ("b", b), ("C", C)):
+            if arr is not None and not np.isfinite(arr.sum()) and not np.isfinite(arr).all():
+                bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
+                raise InvalidInput(f"level {name!r}: {key} has non-finite entries at {bad}")
+        if C is not None and (np.isnan(lower).any() or np.isnan(upper).any()):
+            raise InvalidInput(f"level {name!r}: NaN bounds")
+        self.name, self.A, self.b, self.C, self.lower, self.upper = name, A, b, C, lower, upper
+        self.n = (A if A is not None else C).shape[1]
+        self.weights = np.ones((0 if A is None else A.shape[0]) + (0 if C is None else C.shape[0])) if weights is None else weights
+        return self
+
     @property
     def m_eq(self) -> int:
         return 0 if self.A is None else self.A.shape[0]

@@ -30,8 +30,12 @@ class Solver:
         self.on_failure = on_failure
         self.hard_tol = hard_tol
 
-    def solve(self, levels: list[Level], hard: Level | None = None) -> Solution:
-        n = check_hierarchy(levels, hard)
+    def solve(self, levels: list[Level], hard: Level | None = None, *, costs: bool = True,
+              checked: bool = False) -> Solution:
+        """Solve the hierarchy. ``costs=False`` leaves ``Solution.costs`` empty (the caller computes
+        them when needed); ``checked=True`` skips the validation of levels built by a trusted
+        caller (:class:`wbqp.Stack`, whose levels share one number of variables)."""
+        n = (hard if hard is not None else levels[0]).n if checked else check_hierarchy(levels, hard)
         t0 = time.perf_counter()
         try:
             x, status, info = self.backend.solve(list(levels), hard, n)
@@ -46,13 +50,15 @@ class Solver:
         info["solve_time_s"] = time.perf_counter() - t0
         if not np.all(np.isfinite(x)):
             raise NoSolutionFound(0, self.backend.name, "the backend returned a non-finite x")
-        viol = hard_violation(hard, x)
+        viol = info.pop("hard_violation", None)  # a backend that checked its x reports it
+        if viol is None:
+            viol = hard_violation(hard, x)
         if viol > self.hard_tol and self.backend.name != "pinv":
             raise InfeasibleHardConstraints(
                 f"the hard rows do not hold (max violation {viol:.3g} > hard_tol {self.hard_tol:g}) with backend {self.backend.name!r}"
             )
-        costs = np.array([lvl.cost(x) for lvl in levels])
-        return Solution(x=np.asarray(x, dtype=float), costs=costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
+        level_costs = np.array([lvl.cost(x) for lvl in levels]) if costs else np.zeros(0)
+        return Solution(x=np.asarray(x, dtype=float), costs=level_costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
 
 
 def solve(levels: list[Level], hard: Level | None = None, backend: str = "default", **options) -> Solution:

@@ -10,21 +10,24 @@ import numpy as np
 import pinocchio as pin
 
 
-def point_world(robot, fid: int, point_local: np.ndarray):
-    """(p, R, J_v, J_ω): the point ``point_local`` [m, frame axes] of frame ``fid`` in the world.
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def point_world(robot, fid: int, point_local: np.ndarray | None):
+    """(p, R, J_v, J_ω): the point ``point_local`` [m, frame axes; None: the origin] of frame ``fid`` in the world.
 
     p (3,) [m], R (3, 3) the frame's rotation, J_v (3, nv) the point's velocity Jacobian and
     J_ω (3, nv) the frame's angular-velocity Jacobian, both in world axes.
     """
     oMf = robot.data.oMf[fid]
-    J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    J = pin.getFrameJacobian(robot.model, robot.data, fid, _LWA)
     R = oMf.rotation
     Jv, Jw = J[:3], J[3:]
-    if point_local.any():
+    if point_local is not None and point_local.any():
         r = R @ point_local
         Jv = Jv - pin.skew(r) @ Jw  # v_p = v_o + ω × r
         return oMf.translation + r, R, Jv, Jw
-    return oMf.translation.copy(), R, Jv, Jw
+    return oMf.translation.copy(), R, Jv, Jw  # oMf's arrays are views of pinocchio's data
 
 
 def unit_normal(normal, key: str = "normal") -> np.ndarray:
@@ -85,10 +88,21 @@ def orientation_error(R_des: np.ndarray, R: np.ndarray):
     against eq. 19 term by term). Its sign is chosen so that w_e ≥ 0 (the short path:
     rotation angle θ ≤ π); then ‖e‖ = sin(θ/2).
     """
-    x, y, z, w = pin.Quaternion(R_des @ R.T).coeffs()
+    x, y, z, w = pin.Quaternion(R_des @ R.T).coeffs().tolist()
     if w < 0.0:
-        return np.array([-x, -y, -z]), float(-w)
-    return np.array([x, y, z]), float(w)
+        return np.array([-x, -y, -z]), -w
+    return np.array([x, y, z]), w
+
+
+def is_rotation(R: np.ndarray, tol: float = 1e-6) -> bool:
+    """R (3, 3) finite, orthonormal within ``tol`` and of determinant +1."""
+    if R.shape != (3, 3) or not np.isfinite(R).all() or np.abs(R.T @ R - _EYE3).max() > tol:
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
+
+
+_EYE3 = np.eye(3)
 
 
 def orientation_error_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
@@ -98,13 +112,13 @@ def orientation_error_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
     −½(w_e ω + e × ω). E is invertible while w_e > 0 (angle < π); its smallest singular
     value is w_e = cos(θ/2).
     """
-    E = pin.skew(e)
-    E[np.diag_indices(3)] += w_e
-    return 0.5 * E
+    x, y, z = 0.5 * e[0], 0.5 * e[1], 0.5 * e[2]
+    w = 0.5 * w_e
+    return np.array([[w, -z, y], [z, w, -x], [-y, x, w]])
 
 
 def target_rate_map(e: np.ndarray, w_e: float) -> np.ndarray:
     """The (3, 3) matrix with ė = F ω_des for a target turning at ω_des, F = ½(w_e I − [e]×)."""
-    F = -pin.skew(e)
-    F[np.diag_indices(3)] += w_e
-    return 0.5 * F
+    x, y, z = 0.5 * e[0], 0.5 * e[1], 0.5 * e[2]
+    w = 0.5 * w_e
+    return np.array([[w, z, -y], [-z, w, x], [y, -x, w]])

@@ -40,7 +40,8 @@ class Task(Term):
                  active: bool = True, default_disabled: Sequence[str] = ()):
         super().__init__(robot, name, active=active)
         self._default_disabled = tuple(default_disabled)
-        self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension
+        self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension (replaced, never written in place)
+        self._velocity_checked, self._velocity_zero = None, True
         self.error = np.zeros(self.dim)  # this tick's e (full dimension)
         self._computed = False  # no tick yet: errors() reports nothing
         self.set_indices(indices)
@@ -63,6 +64,7 @@ class Task(Term):
             raise key_error("indices", f"{self.name}: the per-row gain has {g.size} values but {idx.size} rows "
                             "would be selected; set the gain first")
         self.indices = idx
+        self._all_rows = bool(idx.size == self.dim and (idx == np.arange(self.dim)).all())
 
     def set_joints(self, disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None) -> None:
         """Zero the columns of ``disabled_joints``, or of every joint not in ``enabled_joints``."""
@@ -93,7 +95,8 @@ class Task(Term):
 
     @property
     def max_gain(self) -> float:
-        return float(np.max(self._gain))
+        g = self._gain
+        return g if isinstance(g, float) else float(g.max())
 
     # ------------------------------------------------------------------ math (subclasses)
     def compute_error(self) -> np.ndarray:
@@ -113,21 +116,32 @@ class Task(Term):
         ``compute_error`` and ``compute_jacobian``; the base derives the other side."""
         return self.compute_error(), self.compute_jacobian()
 
-    def feedforward(self) -> np.ndarray:
-        """ė_des (dim,): the target's velocity in the error's coordinates (subclasses may map it)."""
-        return self._velocity
+    def feedforward(self) -> np.ndarray | None:
+        """ė_des (dim,): the target's velocity in the error's coordinates (subclasses may map it); None for zero."""
+        v = self._velocity
+        if v is not self._velocity_checked:  # a new feed-forward: is it zero?
+            self._velocity_checked, self._velocity_zero = v, not v.any()
+        return None if self._velocity_zero else v
 
     # ------------------------------------------------------------------ rows
     def compute(self, dt: float, t: float = 0.0) -> None:
         self._follow(t)
+        if self._trajectory is not None:
+            self._follow(t)
         e, J = self.evaluate()
         self.error = e
-        idx = self.indices
-        A = J[idx]  # a copy: the mask below must not touch the task's buffers
+        ff = self.feedforward()  # None: zero
+        b = self._gain * self.scaled_error() if self._all_rows else self._gain * self.scaled_error()[self.indices]
+        if ff is not None:
+            b += ff if self._all_rows else ff[self.indices]
+        if self._all_rows:
+            A = J if self._masked is None else J.copy()  # the mask must not touch the task's buffers
+        else:
+            A = J[self.indices]  # a copy
         if self._masked is not None:
             A[:, self._masked] = 0.0
-        self.A = A
-        self.b = self.feedforward()[idx] + self._gain * self.scaled_error()[idx]
+        self.A = A  # may be a view of the task's buffers, valid until the next tick
+        self.b = b
         self._computed = True
 
     def scaled_error(self) -> np.ndarray:

@@ -31,6 +31,7 @@ class CoM(Task):
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
         self.target: np.ndarray | None = None  # m, world
+        self._partial = False  # rows of the target still to be taken from the first tick
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: the CoM position [m, world], (3,), or one entry per selected row (x, y for an xy task).
@@ -47,14 +48,16 @@ class CoM(Task):
             raise InvalidInput(f"{self.name}: a CoM target has 3 entries (x, y, z) or {self.indices.size} "
                                f"(the selected rows {self.describe()}), got {v.shape[0]}")
         self.target = full
+        self._partial = bool(np.isnan(full).any())
         self._velocity = self._set_velocity(velocity)
 
     def compute_error(self) -> np.ndarray:
         com = self.robot.com()
         if self.target is None:
-            self.target = com.copy()
-        elif np.isnan(self.target).any():  # an xy target set before the first tick: hold z
+            self.target = com
+        elif self._partial:  # an xy target set before the first tick: hold z
             self.target = np.where(np.isnan(self.target), com, self.target)
+            self._partial = False
         return self.target - com
 
     def compute_jacobian(self) -> np.ndarray:

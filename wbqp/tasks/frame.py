@@ -37,6 +37,10 @@ from . import _kinematics as kin
 from .base import Task
 
 
+_ORIGIN = np.zeros(3)
+_ORIGIN.setflags(write=False)
+
+
 def _frame_id(robot, name: str, key: str) -> int:
     try:
         return robot.frame_id(name)
@@ -69,9 +73,11 @@ class Frame(Task):
         self._fid = _frame_id(robot, distal_link, "distal_link")
         self.base_link = base_link
         self._bid = None if base_link == "world" else _frame_id(robot, base_link, "base_link")
-        self.point = finite_vector(point, "point", 3)
+        self.set_point(point)
         self.hold_offset = finite_vector(hold_offset, "hold_offset", 3)  # m, base axes
         self._twist = np.zeros(6)  # target twist [m/s, rad/s], base axes
+        self._moving = False  # whether the twist is non-zero
+        self._J = np.zeros((self.dim, robot.nv))
         super().__init__(robot, name or distal_link, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active, default_disabled=default_disabled)
         self.p_des: np.ndarray | None = None  # m, base axes
@@ -93,6 +99,7 @@ class Frame(Task):
     def set_point(self, point_local: Sequence[float]) -> None:
         """Move the task point to ``point_local`` [m, distal-link axes] (the target is kept)."""
         self.point = finite_vector(point_local, "point", 3)
+        self._point = self.point if self.point.any() else None  # None: the frame origin (no offset term)
 
     def set_target(self, value, velocity=None) -> None:
         """Target pose in the base frame: a pin.SE3, a 4×4 transform, a position (3,) or a rotation (3, 3).
@@ -101,6 +108,14 @@ class Frame(Task):
         task's part only ((3,) for a position- or orientation-only task).
         """
         p, R = None, None
+        if isinstance(value, pin.SE3) and velocity is None and self.position and self.orientation:
+            p, R = value.translation.copy(), value.rotation.copy()  # pinocchio's are views of the SE3
+            if not (np.isfinite(p).all() and kin.is_rotation(R)):
+                raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
+            self.p_des, self.R_des = p, R
+            if self._moving:
+                self._twist, self._moving = np.zeros(6), False
+            return
         if isinstance(value, pin.SE3):
             p, R = value.translation, value.rotation
         else:
@@ -119,7 +134,7 @@ class Frame(Task):
             p = finite_vector(p, "target", 3, self.name).copy()
         if R is not None:
             R = np.array(R, dtype=float)
-            if not np.isfinite(R).all() or np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+            if not kin.is_rotation(R):
                 raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
         v6 = np.zeros(6)
         if velocity is not None:
@@ -137,15 +152,15 @@ class Frame(Task):
         if R is not None:
             self.R_des = R
         self._twist = v6
+        self._moving = bool(v6.any())
 
     # ------------------------------------------------------------------ math
     def _kinematics(self):
         robot = self.robot
-        p, R, Jv, Jw = kin.point_world(robot, self._fid, self.point)
-        base = None
-        if self._bid is not None:
-            base = kin.point_world(robot, self._bid, np.zeros(3))
-        return kin.relative(p, R, Jv, Jw, base)
+        p, R, Jv, Jw = kin.point_world(robot, self._fid, self._point)
+        if self._bid is None:
+            return p, R, Jv, Jw
+        return kin.relative(p, R, Jv, Jw, kin.point_world(robot, self._bid, None))
 
     def _state(self):
         p, R, Jv, Jw = self._kinematics()
@@ -157,17 +172,19 @@ class Frame(Task):
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
         p, R, Jv, Jw = self._state()
-        errs, rows = [], []
+        J = self._J  # the task's buffer (the stack copies the rows)
         if self.position:
-            errs.append(self.p_des - p)
-            rows.append(Jv)
-        if self.orientation:
-            e, self._we = kin.orientation_error(self.R_des, R)
-            errs.append(e)
-            rows.append(kin.orientation_error_rate_map(e, self._we) @ Jw)
-        if len(rows) == 1:
-            return errs[0], rows[0]
-        return np.concatenate(errs), np.vstack(rows)
+            J[:3] = Jv
+            if not self.orientation:
+                return self.p_des - p, J
+        eo, self._we = kin.orientation_error(self.R_des, R)
+        np.matmul(kin.orientation_error_rate_map(eo, self._we), Jw, out=J[3 if self.position else 0 :])
+        if not self.position:
+            return eo, J
+        e = np.empty(6)
+        np.subtract(self.p_des, p, out=e[:3])
+        e[3:] = eo
+        return e, J
 
 
     def scaled_error(self) -> np.ndarray:
@@ -183,7 +200,9 @@ class Frame(Task):
         """The target's twist (6,) [v m/s, ω rad/s] in base axes, as last set (zeros if none)."""
         return self._twist.copy()
 
-    def feedforward(self) -> np.ndarray:
+    def feedforward(self) -> np.ndarray | None:
+        if not self._moving:
+            return None
         parts = []
         if self.position:
             parts.append(self._twist[:3])

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from ..errors import JointNotFound
 from ..terms import actuated_joints, finite_float, finite_vector, key_error, register
@@ -69,14 +70,15 @@ class Posture(Task):
         self._velocity = self._set_velocity(velocity)
 
     def compute_error(self) -> np.ndarray:
-        d = self.robot.difference(self.robot.q, self.reference)
-        return d[self._v]
+        robot = self.robot  # q validated by robot.update, the reference by set_target
+        return pin.difference(robot.model, robot.q, self.reference)[self._v]
 
     def compute_jacobian(self) -> np.ndarray:
         return self._S
 
-    def row_weights(self) -> np.ndarray:
-        return self._weights[self.indices]
+    def row_weights(self) -> np.ndarray | None:
+        w = self._weights[self.indices]
+        return None if (w == 1.0).all() else w
 
     def row_labels(self) -> list[str]:
         return list(self.joints)

@@ -1,8 +1,9 @@
 """The default backend (``default`` = ``auto``): the fastest exact path for each hierarchy.
 
-1. When no level needs a QP (every level's minimum-norm least-squares solution satisfies
-   the inequality set: the loose case), :mod:`.nullspace`'s least-squares fast path is the
-   answer — a few QRs, no QP (tried first on the DAQP path; the cascade tries it itself).
+1. When no level needs a QP (the loose case), :mod:`.nullspace`'s least-squares fast path
+   is the answer — a few QRs, no QP: first the whole hierarchy as one lexicographic
+   least-squares problem when no level has inequality rows
+   (:meth:`.NullspaceBackend.least_squares`), else level by level.
 2. Otherwise two exact paths remain: one native DAQP call (:mod:`.daqp_native`), usable
    when DAQP's hierarchical metric equals the documented one for this hierarchy
    (:func:`.daqp_native.exact_metric`: equality levels, and inequality-only levels with
@@ -65,8 +66,13 @@ class AutoBackend(Backend):
         return slower if self._qp_calls % PROBE_EVERY == 0 else faster
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
+        out = self.nullspace.least_squares(levels, hard, n)
+        if out is not None:
+            return out
+        equalities_only = not any(lvl.C is not None and (lvl.w_in > 0).any() for lvl in levels)
         if exact_metric(levels) and self._choose() == "daqp":
-            out = self.nullspace.solve(levels, hard, n, fast_only=True)
+            # with equality levels only, the least-squares x just failed: no level-wise fast path either
+            out = None if equalities_only else self.nullspace.cascade(levels, hard, n, fast_only=True)
             if out is not None:
                 out[2]["path"] = "least-squares"
                 return out
@@ -81,12 +87,12 @@ class AutoBackend(Backend):
                 pass
             wasted = time.perf_counter() - t0
             t1 = time.perf_counter()
-            x, status, info = self.nullspace.solve(levels, hard, n)
+            x, status, info = self.nullspace.cascade(levels, hard, n)
             self._record("daqp", wasted + time.perf_counter() - t1)
             info["path"] = "nullspace"
             return x, status, info
         t1 = time.perf_counter()  # the cascade tries the least-squares fast path itself, level by level
-        x, status, info = self.nullspace.solve(levels, hard, n)
+        x, status, info = self.nullspace.cascade(levels, hard, n)
         self._record("nullspace", time.perf_counter() - t1)
         info["path"] = "nullspace"
         return x, status, info

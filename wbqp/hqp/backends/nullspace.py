@@ -35,7 +35,12 @@ problem solved by QR, in residual precision.
 
 Fast path (``fast_path=True``): a level without inequality rows is a least-squares
 problem; when its minimum-norm solution satisfies 𝓘 it is optimal, and no QP is
-solved (the loose case).
+solved (the loose case). When no level has inequality rows, the whole hierarchy is
+first solved as one lexicographic least-squares problem
+(:func:`wbqp.hqp.linalg.lexicographic_lstsq`: one pass of QRs, no nullspace basis);
+if that x meets the hard rows it is the answer (x* is feasible for 𝓘 and optimal
+without it, so every level's constrained optimum equals its unconstrained one and x*
+attains each in turn, the minimum norm included), else the cascade below runs.
 
 QP engines (:mod:`wbqp.hqp.engines`): ``qp="daqp"`` (default), ``"proxqp"`` (persistent,
 warm-started proxsuite objects per level), or ``"qpsolvers:<solver>"``.
@@ -53,7 +58,7 @@ import numpy as np
 
 from ...errors import InvalidInput
 from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine, feasible
-from ..linalg import RANK_TOL, lstsq_and_null, polish_active_set
+from ..linalg import RANK_TOL, lexicographic_lstsq, lstsq_and_null, polish_active_set
 from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
 from .base import Backend
 
@@ -142,7 +147,60 @@ class NullspaceBackend(Backend):
         self.rank_tol = rank_tol
         self.violated_tol = violated_tol
 
-    def solve(self, levels: list[Level], hard: Level | None, n: int, fast_only: bool = False):
+    def least_squares(self, levels: list[Level], hard: Level | None, n: int):
+        """(x, status, info) when the hierarchy is answered without a QP, else None.
+
+        Applies when no level has (weighted) inequality rows: the lexicographic
+        least-squares x of the hard equality rows and the levels, accepted if it meets the
+        hard rows (equalities within 1e-7·(1 + max|b|), inequalities within 1e-10·(1 + max|Cx|)).
+        ``info["hard_violation"]`` is the violation found, so the Solver need not recompute it.
+        """
+        blocks, rhs, sizes = [], [], []
+        if hard is not None and hard.A is not None:
+            blocks.append(hard.A)
+            rhs.append(hard.b)
+            sizes.append(hard.A.shape[0])
+        for lvl in levels:
+            w = lvl.weights
+            if lvl.C is not None and (w[lvl.A.shape[0] if lvl.A is not None else 0 :] > 0).any():
+                return None
+            if lvl.A is None:
+                continue
+            if (w == 1.0).all():
+                blocks.append(lvl.A)
+                rhs.append(lvl.b)
+            else:
+                w = w[: lvl.A.shape[0]]
+                keep = w > 0
+                blocks.append(w[keep, None] * lvl.A[keep])
+                rhs.append(w[keep] * lvl.b[keep])
+            sizes.append(blocks[-1].shape[0])
+        if not blocks:
+            return None
+        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol)
+        violation = 0.0
+        if hard is not None:
+            if hard.A is not None:
+                violation = float(np.abs(hard.A @ x - hard.b).max())
+                if violation > 1e-7 * (1.0 + np.abs(hard.b).max()):
+                    return None
+            if hard.C is not None:
+                Cx = hard.C @ x
+                v = max(float((hard.lower - Cx).max()), float((Cx - hard.upper).max()))
+                if v > 1e-10 * (1.0 + float(np.abs(Cx).max())):
+                    return None
+                violation = max(violation, v)
+        return x, ["optimal"] * len(levels), {"qp_count": 0, "path": "least-squares", "hard_violation": violation}
+
+    def solve(self, levels: list[Level], hard: Level | None, n: int):
+        """The least-squares answer when it applies (``fast_path``), else the cascade."""
+        if self.fast_path:
+            out = self.least_squares(levels, hard, n)
+            if out is not None:
+                return out
+        return self.cascade(levels, hard, n)
+
+    def cascade(self, levels: list[Level], hard: Level | None, n: int, fast_only: bool = False):
         """The cascade; with ``fast_only`` it returns None as soon as a level needs a QP."""
         x0, Z = eliminate_hard_equalities(hard, n, self.rank_tol)
         ineq = _Ineq(n, self.band)
