@@ -295,3 +295,30 @@ def test_hard_constraints_only(robot):
     stack = wbqp.Stack([], [JointVelocityLimits(robot)])
     qdot, _ = wbqp.IKController(robot, stack).step(robot.home())
     assert np.all(qdot == 0)
+
+
+def _level_one_track(robot, name, ticks):
+    """The level-1 values (pelvis z [m], pelvis rotation log [rad], CoM xy [m]) over the bench tick of ``name``."""
+    stack = wbqp.load_stack(name, robot)
+    ctrl = wbqp.IKController(robot, stack)
+    q = robot.home()
+    T0 = robot.frame_placement("pelvis", q)
+    out, speed = [], 0.0
+    for k in range(ticks):
+        T = T0.copy()
+        T.translation[2] += 0.05 * np.sin(np.pi * k * ctrl.dt)
+        stack.task("pelvis").set_target(T)
+        qdot, q = ctrl.step(q)
+        speed = max(speed, float(np.abs(qdot[6:]).max()))
+        robot.update(q)
+        P = robot.frame_placement("pelvis")
+        out.append(np.concatenate([[P.translation[2]], pin.log3(P.rotation), robot.com()[:2]]))
+    return np.array(out), speed
+
+
+def test_out_of_reach_hands_give_up_nothing_of_level_one(robot):
+    """The bench conflict: hands 0.40 m out of reach on (damped) level 2 leave level 1 where it is without them."""
+    ref, _ = _level_one_track(robot, "bench_reference", 400)
+    conflict, speed = _level_one_track(robot, "bench_reference_conflict", 400)
+    assert np.abs(conflict - ref).max() <= 1e-6
+    assert speed < 3.0  # rad/s: no joint driven to its velocity limit (the undamped hands reach 20 rad/s, alternating)

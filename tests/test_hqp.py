@@ -320,3 +320,92 @@ def test_non_finite_never_returned(monkeypatch):
     monkeypatch.setattr(solver.backend, "solve", lambda *a: (np.array([np.nan, 0.0]), ["optimal"], {}))
     with pytest.raises(hqp.NoSolutionFound, match="non-finite"):
         solver.solve([hqp.Level(A=np.eye(2), b=np.ones(2))])
+
+
+# ---------------------------------------------------------------------- the least-squares pass and damping
+def _random_equalities(rng, n):
+    """Equality levels with dependent rows, over-determined levels and a prefix that fits in n rows."""
+    levels = []
+    for _ in range(int(rng.integers(1, 5))):
+        m = int(rng.integers(1, n + 3))
+        A = rng.normal(size=(m, n))
+        if m > 2 and rng.random() < 0.4:
+            A[-1] = A[0] - 2.0 * A[1]  # a dependent row
+        levels.append(hqp.Level(A=A, b=rng.normal(size=m), weights=rng.uniform(0.5, 2.0, m)))
+    return levels
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_lexicographic_least_squares_matches_the_cascade(seed):
+    from wbqp.hqp.backends.nullspace import NullspaceBackend
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 20))
+    levels = _random_equalities(rng, n)
+    hard = hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2), name="hard") if seed % 2 else None
+    fast = NullspaceBackend().least_squares(levels, hard, n)
+    assert fast is not None and fast[2]["path"] == "least-squares"
+    x_cascade = NullspaceBackend(fast_path=False).solve(levels, hard, n)[0]
+    np.testing.assert_allclose(fast[0], x_cascade, atol=1e-8, rtol=0)
+
+
+def test_least_squares_pass_gives_way_when_a_hard_row_is_violated():
+    levels = [hqp.Level(A=np.eye(3), b=np.array([2.0, 0.0, 0.0]))]
+    hard = hqp.Level(C=np.eye(3), lower=-np.ones(3), upper=np.ones(3), name="bounds")
+    sol = hqp.solve(levels, hard)
+    assert sol.info["path"] != "least-squares"
+    np.testing.assert_allclose(sol.x, [1.0, 0.0, 0.0], atol=1e-9)
+
+
+def _damped_reference(A, b, lam):
+    return A.T @ np.linalg.solve(A @ A.T + lam**2 * np.eye(A.shape[0]), b)
+
+
+@pytest.mark.parametrize("backend", ["default", "nullspace", "cascade-proxqp"])
+def test_a_damped_level_is_damped_least_squares_and_leaves_its_nullspace_below(backend):
+    rng = np.random.default_rng(7)
+    A1, b1 = rng.normal(size=(2, 5)), 10.0 * rng.normal(size=2)
+    target = rng.normal(size=5)
+    levels = [hqp.Level(A=A1, b=b1, damping=0.8), hqp.Level(A=np.eye(5), b=target)]
+    x = hqp.solve(levels, backend=backend).x
+    x1 = _damped_reference(A1, b1, 0.8)
+    N = np.eye(5) - np.linalg.pinv(A1) @ A1  # level 2 moves x freely in null(A1)
+    np.testing.assert_allclose(x, x1 + N @ target, atol=1e-7)
+    undamped = hqp.solve([hqp.Level(A=A1, b=b1), levels[1]], backend=backend).x
+    assert np.linalg.norm(A1 @ undamped - b1) < 1e-9 < np.linalg.norm(A1 @ x - b1)  # damping gives up level 1 only
+
+
+def test_damping_on_the_qp_path_matches_the_least_squares_path():
+    rng = np.random.default_rng(3)
+    A1, b1 = rng.normal(size=(3, 6)), rng.normal(size=3)
+    levels = [hqp.Level(A=A1, b=b1, damping=0.5), hqp.Level(A=np.eye(6), b=np.zeros(6))]
+    loose = hqp.Level(C=np.eye(6), lower=-1e3 * np.ones(6), upper=1e3 * np.ones(6), name="bounds")
+    lsq = hqp.solve(levels, loose, backend="nullspace")
+    qp = hqp.solve(levels, loose, backend="cascade-proxqp")  # the cascade without its least-squares shortcut
+    assert lsq.info["path"] == "least-squares"
+    np.testing.assert_allclose(qp.x, lsq.x, atol=1e-7)
+
+
+def test_daqp_refuses_a_damped_level_and_auto_does_not_route_to_it():
+    levels = [hqp.Level(A=np.eye(2), b=np.ones(2), damping=0.1)]
+    with pytest.raises(InvalidInput, match="cannot damp levels \\[1\\]"):
+        hqp.solve(levels, backend="daqp")
+    assert not exact_metric(levels)
+    hard = hqp.Level(C=np.eye(2), lower=-0.5 * np.ones(2), upper=0.5 * np.ones(2), name="bounds")
+    sol = hqp.solve(levels, hard)  # a QP tick: the cascade, never DAQP's hierarchical mode
+    assert sol.info["path"] == "nullspace"
+
+
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), "a lot"])
+def test_bad_damping_is_refused(bad):
+    with pytest.raises(InvalidInput, match="damping"):
+        hqp.Level(A=np.eye(2), b=np.ones(2), damping=bad)
+
+
+def test_pinv_and_weighted_honour_the_level_damping():
+    rng = np.random.default_rng(11)
+    A, b = rng.normal(size=(2, 4)), rng.normal(size=2)
+    x = hqp.solve([hqp.Level(A=A, b=b, damping=0.7)], backend="pinv").x
+    np.testing.assert_allclose(x, _damped_reference(A, b, 0.7), atol=1e-9)
+    x = hqp.solve([hqp.Level(A=A, b=b, damping=0.7)], backend="weighted").x
+    np.testing.assert_allclose(x, np.linalg.solve(A.T @ A + 0.49 * np.eye(4), A.T @ b), atol=1e-6)

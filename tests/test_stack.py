@@ -113,3 +113,12 @@ def test_a_term_belongs_to_one_stack_and_one_robot(robot):
         stack.add(Posture(other))
     stack.remove("com")
     assert repr(wbqp.Stack(com, constraints=JointPositionLimits(robot))) == "com << joint_limits"
+
+
+def test_damping_is_per_level_and_checked(robot):
+    stack = _stack(robot)
+    stack.set_damping(2, 0.3)
+    assert stack.damping(2) == 0.3 and stack.damping(1) == 0.0
+    for bad, msg in [((0, 0.1), "level number"), ((9, 0.1), "level number"), ((1, -1.0), "damping"), ((True, 0.1), "level number")]:
+        with pytest.raises(wbqp.InvalidInput, match=msg):
+            stack.set_damping(*bad)

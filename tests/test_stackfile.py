@@ -52,6 +52,14 @@ def test_a_stack_file_with_cartesio_keys(robot, tmp_path):
     assert wbqp.IKController(robot, stack, dt=0.001, backend="default").dt == 0.001
 
 
+def test_damping_by_level_number(robot, tmp_path):
+    stack = wbqp.load_stack(_write(tmp_path, GOOD.replace("constraints:", "damping: {2: 0.5}\nconstraints:")), robot)
+    assert (stack.damping(1), stack.damping(2)) == (0.0, 0.5)
+    robot.update(robot.home())
+    levels, _, numbers = stack.assemble(0.002)
+    assert [lvl.damping for lvl in levels] == [0.0, 0.5, 0.0] and numbers == [1, 2, 3]
+
+
 def test_robot_from_the_file(tmp_path):
     stack = wbqp.load_stack(_write(tmp_path, GOOD))
     assert stack.task("com").robot.name == "centauro"
@@ -84,6 +92,9 @@ BAD = [
     ("indices: [0, 1, 2]", "indices: [0.5, 1, 2]", ["task 'hand'", "key 'indices'", "list of integers"]),
     ("weight: 2.0}", "weight: [1.0, 2.0]}", ["task 'hand'", "key 'weight'", "needs 3 values"]),
     ("  - [posture]", "  - [posture]\n  - []", ["key 'levels'", "level 4 is empty"]),
+    ("constraints: [limits]", "damping: {4: 0.5}\nconstraints: [limits]", ["key 'damping'", "level number in 1..3"]),
+    ("constraints: [limits]", "damping: {2: -1}\nconstraints: [limits]", ["key 'damping'", "finite number"]),
+    ("constraints: [limits]", "damping: [0.5]\nconstraints: [limits]", ["key 'damping'", "level number: λ"]),
 ]
 
 

@@ -9,6 +9,7 @@
       - [contacts]
       - [pelvis, com]
       - [posture]
+    damping: {2: 0.5}          # optional: damped least squares on level 2 (λ, units of q̇)
     constraints: [joint_limits]   # hard constraints, held at every level
     tasks:                     # definitions: type + that type's fields (+ weight)
       contacts: {type: Contact}
@@ -36,7 +37,7 @@ from .errors import StackFileError, WbqpError, _closest_first
 from .stack import Stack
 from .terms import registered
 
-_TOP_KEYS = ("robot", "dt", "backend", "levels", "constraints", "tasks", "description", "format")
+_TOP_KEYS = ("robot", "dt", "backend", "levels", "damping", "constraints", "tasks", "description", "format")
 _STACK_KEYS = ("type", "weight")  # keys of a task definition that belong to the stack
 _ALIASES = {"Cartesian": "Frame", "Com": "CoM", "Postural": "Posture"}
 _INTERNAL = {"self", "robot", "name", "default_disabled"}
@@ -139,6 +140,14 @@ def load_stack(path, robot=None) -> Stack:
         if "weight" in defs[n]:
             raise StackFileError(path, "a hard constraint has no weight", task=n, key="weight")
         stack.add_constraint(terms[n])
+    damping = data.get("damping", {}) or {}
+    if not isinstance(damping, dict):
+        raise StackFileError(path, f"damping is a mapping {{level number: λ}}, got {damping!r}", key="damping")
+    for level, lam in damping.items():
+        try:
+            stack.set_damping(level, lam)
+        except WbqpError as exc:
+            raise StackFileError(path, f"damping {{{level!r}: {lam!r}}}: {exc}", key="damping") from None
     return stack
 
 

@@ -102,7 +102,7 @@ def polish_active_set(K, d, G, lo, hi, y, rank_tol: float = RANK_TOL, active=Non
 
 
 
-def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL) -> np.ndarray:
+def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL, damping=None) -> np.ndarray:
     """The minimum-norm lexicographic least-squares x (n,) of stacked equality levels.
 
     ``B`` (m, n) stacks the levels' (weighted) rows, level 1 first, ``c`` (m,) their
@@ -121,20 +121,25 @@ def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_T
     the coordinates, the free ones at zero: the minimum-norm point of the final set.
 
     Levels that together have independent rows are all met exactly, whatever their order,
-    so the longest prefix of levels that fits in n rows is first tried as one block; if
-    its rows turn out dependent the levels are taken one by one.
+    so the longest prefix of undamped levels that fits in n rows is first tried as one
+    block; if its rows turn out dependent the levels are taken one by one.
+
+    ``damping`` (optional, one λ ≥ 0 per level): a level with λ > 0 minimises
+    ‖B_k x − c_k‖² + λ²‖z‖² over the component z of its step in its own row space (the
+    coordinates it fixes), so the levels below keep its nullspace.
     """
     n = B.shape[1]
-    sizes = [int(s) for s in sizes if s]
+    lams = [0.0] * len(sizes) if damping is None else [float(v) for v in damping]
+    blocks = [(int(m), lam) for m, lam in zip(sizes, lams) if m]
     k, total = 0, 0
-    while k < len(sizes) and total + sizes[k] <= n:
-        total += sizes[k]
+    while k < len(blocks) and blocks[k][1] == 0.0 and total + blocks[k][0] <= n:
+        total += blocks[k][0]
         k += 1
     if k > 1:
-        y = _lexicographic(B, c, [total, *sizes[k:]], tol, first_exact=True)
+        y = _lexicographic(B, c, [(total, 0.0), *blocks[k:]], tol, first_exact=True)
         if y is not None:
             return y
-    return _lexicographic(B, c, sizes, tol)
+    return _lexicographic(B, c, blocks, tol)
 
 
 def _lexicographic(B, c, sizes, tol, first_exact=False):
@@ -143,7 +148,7 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
     x = np.zeros(n)
     Z = None  # orthonormal basis (n, r) of the coordinates still free (None: all, the identity)
     row = 0
-    for k, mk in enumerate(sizes):
+    for k, (mk, lam) in enumerate(sizes):
         r = n if Z is None else Z.shape[1]
         if r == 0:
             break
@@ -155,7 +160,11 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
             qr, jpvt, tau, _, _ = _geqp3(M)
             if _rank_of(qr, tol) == r:  # full column rank: z unique, nothing left free below
                 qtr = _ormqr(b"L", b"T", qr, tau, rhs[:, None], 64)[0][:r, 0]
-                u, _ = _trtrs(qr[:r, :r], qtr)
+                if lam:
+                    R = np.triu(qr[:r, :r])
+                    u = _damped(R.T, qtr, lam)
+                else:
+                    u, _ = _trtrs(qr[:r, :r], qtr)
                 z = np.empty(r)
                 z[jpvt - 1] = u
                 x += z if Z is None else Z @ z
@@ -167,7 +176,9 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
         if kk == 0:
             continue
         rp = rhs[jpvt - 1]
-        if kk == mk:
+        if lam:  # min ‖R[:kk]ᵀ u − Pᵀ rhs‖² + λ²‖u‖²
+            u = _damped(np.triu(qr[:kk]), rp, lam)
+        elif kk == mk:
             u, _ = _trtrs(qr[:kk, :kk], rp, trans=1)
         else:  # dependent rows: min ‖R[:kk]ᵀ u − Pᵀ rhs‖, (mk × kk) of full column rank
             u = np.linalg.lstsq(np.triu(qr[:kk]).T, rp, rcond=None)[0]
@@ -187,11 +198,30 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
 _EYE = np.eye(256)
 
 
+def _damped(Rt: np.ndarray, c: np.ndarray, lam: float) -> np.ndarray:
+    """argmin ‖Rtᵀ u − c‖² + λ²‖u‖² for Rt (k, m): the SPD system (Rt Rtᵀ + λ²I) u = Rt c (Cholesky)."""
+    G = Rt @ Rt.T
+    G.flat[:: G.shape[0] + 1] += lam * lam
+    L, info = _potrf(G, lower=1)
+    return _potrs(L, Rt @ c, lower=1)[0]
+
+
+def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float) -> np.ndarray:
+    """argmin ‖M z − c‖² + λ²‖z‖² with z in row(M) = span Q[:, :k] (Q from :func:`lstsq_and_null` with ``full``)."""
+    if k == 0:
+        return np.zeros(M.shape[1])
+    Q1 = Q[:, :k]
+    B = M @ Q1
+    return Q1 @ _damped(B.T, c, lam)
+
+
 def _rank_of(qr: np.ndarray, tol: float) -> int:
     d = np.abs(qr.diagonal())
     return int(np.count_nonzero(d > tol * max(1.0, d[0]))) if d.size else 0
 
 
 _geqp3 = scipy.linalg.lapack.dgeqp3
+_potrf = scipy.linalg.lapack.dpotrf
+_potrs = scipy.linalg.lapack.dpotrs
 _trtrs = scipy.linalg.lapack.dtrtrs
 _ormqr = scipy.linalg.lapack.dormqr

@@ -54,15 +54,26 @@ class Level:
 
     A (m_eq, n), b (m_eq,); C (m_in, n), lower/upper (m_in,) with ±inf allowed;
     weights: None (all 1), a scalar, or (m_eq + m_in,) non-negative, equality rows first.
+    damping: λ ≥ 0 (default 0). With λ > 0 the level is solved as damped least squares:
+    its equality part minimises ½‖W(A x − b)‖² + ½λ²‖z‖² over the component z of x in the
+    row space of W A left free by the levels above (units of x: rad/s, m/s), so that
+    directions the level barely moves are not driven at full speed when its target is out
+    of reach; the levels below still get the whole nullspace of W A. λ = 0: exact.
     ``copy=False`` keeps the given arrays (they are still checked): for callers that build
     fresh arrays every call, such as :class:`wbqp.Stack`.
     """
 
-    __slots__ = ("A", "C", "b", "lower", "n", "name", "upper", "weights")
+    __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "upper", "weights")
 
     def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = "",
-                 copy: bool = True):
+                 copy: bool = True, damping: float = 0.0):
         self.name = name
+        try:
+            self.damping = float(damping)
+        except (TypeError, ValueError):
+            raise InvalidInput(f"level {name!r}: damping must be a number ≥ 0, got {damping!r}") from None
+        if not np.isfinite(self.damping) or self.damping < 0:
+            raise InvalidInput(f"level {name!r}: damping must be a finite number ≥ 0, got {damping!r}")
         self.A = _array(A, "A", name, 2, copy)
         self.b = _array(b, "b", name, 1, copy)
         self.C = _array(C, "C", name, 2, copy)
@@ -119,6 +130,7 @@ class Level:
         if C is not None and (np.isnan(lower).any() or np.isnan(upper).any()):
             raise InvalidInput(f"level {name!r}: NaN bounds")
         self.name, self.A, self.b, self.C, self.lower, self.upper = name, A, b, C, lower, upper
+        self.damping = 0.0
         self.n = (A if A is not None else C).shape[1]
         self.weights = np.ones((0 if A is None else A.shape[0]) + (0 if C is None else C.shape[0])) if weights is None else weights
         return self
@@ -156,7 +168,8 @@ class Level:
         return f
 
     def __repr__(self) -> str:
-        return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n})"
+        damp = f", damping={self.damping:g}" if self.damping else ""
+        return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n}{damp})"
 
 
 def _shape(a):

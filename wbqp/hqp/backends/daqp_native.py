@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InvalidInput
 from ..problem import Level, NoSolutionFound
 from .base import Backend
 
@@ -84,8 +85,13 @@ def independent_rows(M: np.ndarray, c: np.ndarray, tol: float = 1e-9) -> tuple[n
 
 
 def exact_metric(levels: list[Level], rtol: float = 1e-9) -> bool:
-    """True when DAQP's metric equals the documented one for every level (see module docstring)."""
+    """True when DAQP's metric equals the documented one for every level (see module docstring).
+
+    A damped level (``Level.damping`` > 0) is never: DAQP's hierarchical mode has no damping.
+    """
     for lvl in levels:
+        if lvl.damping:
+            return False
         if lvl.C is None:
             continue
         if lvl.A is not None:
@@ -104,6 +110,11 @@ class DaqpBackend(Backend):
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         import daqp
+
+        damped = [k + 1 for k, lvl in enumerate(levels) if lvl.damping]
+        if damped:
+            raise InvalidInput(f"backend 'daqp' cannot damp levels {damped}: DAQP's hierarchical mode solves them "
+                               "exactly; use backend 'default' or 'nullspace', or set their damping to 0")
 
         blocks, lo, hi, sense, breaks = [], [], [], [], []
 

@@ -58,7 +58,7 @@ import numpy as np
 
 from ...errors import InvalidInput
 from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine, feasible
-from ..linalg import RANK_TOL, lexicographic_lstsq, lstsq_and_null, polish_active_set
+from ..linalg import RANK_TOL, damped_step, lexicographic_lstsq, lstsq_and_null, polish_active_set
 from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
 from .base import Backend
 
@@ -140,7 +140,8 @@ class NullspaceBackend(Backend):
     name = "nullspace"
 
     def __init__(self, qp: str | QPEngine = "daqp", fast_path: bool = True, band: float = 1e-9,
-                 rank_tol: float = RANK_TOL, violated_tol: float = 1e-9):
+                 rank_tol: float = RANK_TOL, violated_tol: float = 1e-9, damping: float = 0.0):
+        self.damping = float(damping)
         self.engine = make_engine(qp)
         self.fast_path = fast_path
         self.band = band
@@ -155,11 +156,12 @@ class NullspaceBackend(Backend):
         hard rows (equalities within 1e-7·(1 + max|b|), inequalities within 1e-10·(1 + max|Cx|)).
         ``info["hard_violation"]`` is the violation found, so the Solver need not recompute it.
         """
-        blocks, rhs, sizes = [], [], []
+        blocks, rhs, sizes, damping = [], [], [], []
         if hard is not None and hard.A is not None:
             blocks.append(hard.A)
             rhs.append(hard.b)
             sizes.append(hard.A.shape[0])
+            damping.append(0.0)
         for lvl in levels:
             w = lvl.weights
             if lvl.C is not None and (w[lvl.A.shape[0] if lvl.A is not None else 0 :] > 0).any():
@@ -175,9 +177,10 @@ class NullspaceBackend(Backend):
                 blocks.append(w[keep, None] * lvl.A[keep])
                 rhs.append(w[keep] * lvl.b[keep])
             sizes.append(blocks[-1].shape[0])
+            damping.append(lvl.damping)
         if not blocks:
             return None
-        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol)
+        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol, damping)
         violation = 0.0
         if hard is not None:
             if hard.A is not None:
@@ -223,6 +226,8 @@ class NullspaceBackend(Backend):
             Q, k_rank = np.eye(r), 0
             if M is not None:
                 z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
+                if lvl.damping:
+                    z = damped_step(M, c, Q, k_rank, lvl.damping)
                 if m == 0 and self.fast_path and ineq.holds(x0 + Z @ z):
                     x0, Z = x0 + Z @ z, Z @ N
                     status.append("optimal")
@@ -268,13 +273,18 @@ class NullspaceBackend(Backend):
         H = np.zeros((r + m, r + m))
         g = np.zeros(r + m)
         me = 0 if M is None else M.shape[0]
-        K = np.zeros((me + m, r + m))  # the level's residual is ‖K y − d‖
-        d = np.zeros(me + m)
+        lam = lvl.damping if M is not None else 0.0
+        md = k_rank if lam > 0 else 0  # damping rows λ·y on the level's row space (the null block stays free)
+        K = np.zeros((me + m + md, r + m))  # the level's residual is ‖K y − d‖
+        d = np.zeros(me + m + md)
         if M is not None:
             MQ = M @ Q[:, :k_rank]
             H[:k_rank, :k_rank] = MQ.T @ MQ
             g[:k_rank] = -MQ.T @ c
             K[:me, :k_rank], d[:me] = MQ, c
+            if md:
+                H[np.arange(md), np.arange(md)] += lam**2
+                K[me + m + np.arange(md), np.arange(md)] = lam
         if m:
             w = lvl.w_in[keep_in]
             H[r + np.arange(m), r + np.arange(m)] = w**2

@@ -64,7 +64,7 @@ class PinvBackend(Backend):
             JN = J @ N
             if np.linalg.norm(JN) <= 1e-9 * max(1.0, np.linalg.norm(J)):
                 continue  # no freedom left for this level: N J is round-off, not a direction
-            P, Q1 = _damped_pinv_and_rowspace(JN, self.damping)
+            P, Q1 = _damped_pinv_and_rowspace(JN, max(self.damping, lvl.damping))
             x = x + P @ (lvl.w_eq * lvl.b - J @ x)
             # the projector is the exact one, N − (JN)^†(JN) = N − Q₁Q₁ᵀ: a damped one leaves
             # N ≈ λ²/σ² behind, which the next damped inverse amplifies without bound

@@ -45,6 +45,8 @@ class WeightedBackend(Backend):
                 res0 = lvl.w_eq * (lvl.A @ x0 - lvl.b)
                 H[:r, :r] += w_k * WA.T @ WA
                 g[:r] += w_k * WA.T @ res0
+                if lvl.damping:  # the level's ½λ²‖x‖², weighted like its residual (ZᵀZ = I)
+                    H[np.arange(r), np.arange(r)] += w_k * lvl.damping**2
             keep = lvl.w_in > 0
             mk = int(keep.sum())
             if mk:
