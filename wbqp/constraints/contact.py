@@ -38,7 +38,6 @@ from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_array, register
 
-
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

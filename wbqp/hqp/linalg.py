@@ -202,7 +202,7 @@ def _damped(Rt: np.ndarray, c: np.ndarray, lam: float) -> np.ndarray:
     """argmin ‖Rtᵀ u − c‖² + λ²‖u‖² for Rt (k, m): the SPD system (Rt Rtᵀ + λ²I) u = Rt c (Cholesky)."""
     G = Rt @ Rt.T
     G.flat[:: G.shape[0] + 1] += lam * lam
-    L, info = _potrf(G, lower=1)
+    L, _ = _potrf(G, lower=1)  # G ⪰ λ²I: positive definite
     return _potrs(L, Rt @ c, lower=1)[0]
 
 
