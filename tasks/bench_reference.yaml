@@ -13,12 +13,13 @@ levels:
   - [pelvis, com]
   - [arm1, arm2]
   - [posture]
-# Level 2 (the hands) is damped least squares, λ = 0.5 (in q̇'s units): in the conflict
-# variant its targets are out of reach, and an exact least squares then drives the
-# directions the hands barely move (the ankle yaws, the knees) at their velocity limits,
-# alternating tick to tick; the second-order error of those steps (|q̇|²dt²) reaches
-# level 1's CoM (3.7e-5 m, benchmarks/results). Levels 1 and 3 are exact.
-damping: {2: 0.5}
+# Level 2 (the hands) may ask at most 1.5 rad/s (the 2-norm of its step; damped least
+# squares beyond, a Levenberg–Marquardt trust region). In the conflict variant its targets
+# are out of reach, and exact least squares then drives the directions the hands barely
+# move (the ankle yaws, the knees) at their velocity limits, alternating tick to tick; the
+# second-order error of those steps (|q̇|²dt²) reaches level 1's CoM (3.7e-5 m). Held
+# hands ask less than 1.5 rad/s, so in the reference variant level 2 stays exact.
+damping: {2: {step_limit: 1.5}}
 constraints: [contacts, joint_limits, velocity_limits]
 
 tasks:

@@ -396,6 +396,22 @@ def test_daqp_refuses_a_damped_level_and_auto_does_not_route_to_it():
     assert sol.info["path"] == "nullspace"
 
 
+@pytest.mark.parametrize("backend", ["default", "cascade-proxqp"])
+def test_a_step_limit_leaves_a_short_step_exact_and_damps_a_long_one_to_the_limit(backend):
+    rng = np.random.default_rng(5)
+    A = rng.normal(size=(2, 5))
+    A[1] = A[0] + 1e-3 * rng.normal(size=5)  # a direction the level barely moves
+    for b, exact in ((A @ (0.1 * rng.normal(size=5)), True), (np.array([1.0, -1.0]), False)):
+        z = hqp.solve([hqp.Level(A=A, b=b, step_limit=1.0)], backend=backend).x
+        z0 = np.linalg.pinv(A) @ b
+        if exact:
+            np.testing.assert_allclose(z, z0, atol=1e-9)
+        else:
+            assert np.linalg.norm(z0) > 100 and abs(np.linalg.norm(z) - 1.0) < 1e-5
+            lam = np.sqrt(np.linalg.norm(A.T @ (b - A @ z)) / np.linalg.norm(z))  # Aᵀ(b − Az) = λ² z
+            np.testing.assert_allclose(z, _damped_reference(A, b, lam), atol=1e-6)
+
+
 @pytest.mark.parametrize("bad", [-0.1, float("nan"), "a lot"])
 def test_bad_damping_is_refused(bad):
     with pytest.raises(InvalidInput, match="damping"):

@@ -118,7 +118,9 @@ def test_a_term_belongs_to_one_stack_and_one_robot(robot):
 def test_damping_is_per_level_and_checked(robot):
     stack = _stack(robot)
     stack.set_damping(2, 0.3)
-    assert stack.damping(2) == 0.3 and stack.damping(1) == 0.0
-    for bad, msg in [((0, 0.1), "level number"), ((9, 0.1), "level number"), ((1, -1.0), "damping"), ((True, 0.1), "level number")]:
+    stack.set_damping(3, step_limit=2.0)
+    assert stack.damping(2) == (0.3, np.inf) and stack.damping(3) == (0.0, 2.0) and stack.damping(1) == (0.0, np.inf)
+    for bad, msg in [((0, 0.1), "level number"), ((9, 0.1), "level number"), ((1, -1.0), "damping"),
+                     ((True, 0.1), "level number"), ((1, 0.0, 0.0), "step_limit"), ((1, 0.0, "far"), "step_limit")]:
         with pytest.raises(wbqp.InvalidInput, match=msg):
             stack.set_damping(*bad)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import textwrap
 
+import numpy as np
 import pytest
 
 import wbqp
@@ -53,11 +54,13 @@ def test_a_stack_file_with_cartesio_keys(robot, tmp_path):
 
 
 def test_damping_by_level_number(robot, tmp_path):
-    stack = wbqp.load_stack(_write(tmp_path, GOOD.replace("constraints:", "damping: {2: 0.5}\nconstraints:")), robot)
-    assert (stack.damping(1), stack.damping(2)) == (0.0, 0.5)
+    text = GOOD.replace("constraints:", "damping: {2: 0.5, 3: {step_limit: 2.0}}\nconstraints:")
+    stack = wbqp.load_stack(_write(tmp_path, text), robot)
+    assert stack.damping(1) == (0.0, np.inf) and stack.damping(2) == (0.5, np.inf) and stack.damping(3) == (0.0, 2.0)
     robot.update(robot.home())
     levels, _, numbers = stack.assemble(0.002)
-    assert [lvl.damping for lvl in levels] == [0.0, 0.5, 0.0] and numbers == [1, 2, 3]
+    assert [(lvl.damping, lvl.step_limit) for lvl in levels] == [(0.0, np.inf), (0.5, np.inf), (0.0, 2.0)]
+    assert numbers == [1, 2, 3]
 
 
 def test_robot_from_the_file(tmp_path):
@@ -95,6 +98,7 @@ BAD = [
     ("constraints: [limits]", "damping: {4: 0.5}\nconstraints: [limits]", ["key 'damping'", "level number in 1..3"]),
     ("constraints: [limits]", "damping: {2: -1}\nconstraints: [limits]", ["key 'damping'", "finite number"]),
     ("constraints: [limits]", "damping: [0.5]\nconstraints: [limits]", ["key 'damping'", "level number: λ"]),
+    ("constraints: [limits]", "damping: {2: {step: 1}}\nconstraints: [limits]", ["key 'damping'", "unknown keys ['step']", "step_limit"]),
 ]
 
 

@@ -1,4 +1,5 @@
-"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``, ``wbqp run SCENARIO --out DIR``."""
+"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``, ``wbqp run SCENARIO --out DIR``,
+``wbqp bench --out DIR [--ticks N] [--quick]`` (the benchmark suite, from a source checkout)."""
 
 from __future__ import annotations
 
@@ -72,6 +73,22 @@ def _run_scenario(target: str, out: str, time_scale: float) -> str:
     return json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png"
 
 
+def _bench(argv: list[str]) -> int:
+    """``wbqp bench ...``: :func:`benchmarks.suite.main`, which lives in a source checkout, not in the package."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    if not (root / "benchmarks" / "suite.py").is_file():
+        raise WbqpError("wbqp bench runs the benchmark suite in benchmarks/, which is not installed with the package: "
+                        "run it from a source checkout (git clone the project, pip install -e . there, then "
+                        "`wbqp bench --out DIR` or `python -m benchmarks --out DIR` in it)")
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+    from benchmarks.suite import main as bench_main
+
+    return bench_main(argv, prog="wbqp bench")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wbqp", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
@@ -85,7 +102,12 @@ def main(argv: list[str] | None = None) -> int:
     p_run.add_argument("--out", required=True, help="output directory (created)")
     p_run.add_argument("--time-scale", type=float, default=1.0,
                        help="scale every hold and duration (e.g. 0.25 for a quick look); default 1")
-    args = parser.parse_args(argv)
+    # the suite parses its own options (benchmarks/suite.py): `wbqp bench --help` lists them
+    sub.add_parser("bench", add_help=False, help="the benchmark suite (from a source checkout): "
+                   "wbqp bench --out DIR [--ticks N] [--quick]; --help for its options")
+    args, rest = parser.parse_known_args(argv)
+    if rest and args.command != "bench":
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
         if args.command == "model":
@@ -94,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
             print(_stack_summary(args.stack))
         elif args.command == "run":
             print(_run_scenario(args.scenario, args.out, args.time_scale))
+        elif args.command == "bench":
+            return _bench(rest)
     except WbqpError as exc:
         print(f"wbqp: error: {exc}", file=sys.stderr)
         return 2

@@ -22,6 +22,7 @@ import numpy as np
 
 from .errors import InvalidInput
 from .hqp import Level
+from .hqp.problem import check_damping
 from .terms import Term, finite_float, finite_vector
 
 
@@ -55,7 +56,7 @@ class Stack:
         self._weights: dict[str, float | np.ndarray] = {}
         self._hard: list[Term] = []
         self._layout = None  # (row layout, (buffers, per-group Level)) of the last tick, reused while it holds
-        self._damping: dict[int, float] = {}  # level number -> λ
+        self._damping: dict[int, tuple[float, float]] = {}  # level number -> (λ, Δ)
         self._terms: dict[str, Term] = {}
         self.robot = None  # the RobotModel every term is built for (set by the first term)
         if isinstance(levels, Term) or (isinstance(levels, tuple) and len(levels) == 2 and isinstance(levels[0], Term)):
@@ -145,23 +146,24 @@ class Stack:
         self._levels[level - 1].append(term)
         self._levels = [lvl for lvl in self._levels if lvl]
 
-    def set_damping(self, level: int, damping: float) -> None:
-        """Damp level ``level`` (1-based): λ ≥ 0 in the units of q̇ (see :class:`wbqp.hqp.Level`); 0 is exact.
+    def set_damping(self, level: int, damping: float = 0.0, step_limit: float = np.inf) -> None:
+        """Damp level ``level`` (1-based) — see :class:`wbqp.hqp.Level` for the math.
 
-        For a level whose target may be out of reach (a conflict): its least squares then
-        stops driving directions it barely moves at full speed, which would otherwise
-        chatter at the velocity limits. The levels above are untouched, the levels below
-        keep its whole nullspace.
+        ``damping`` λ ≥ 0 always applies; ``step_limit`` Δ > 0 [rad/s, m/s, the 2-norm of
+        the level's step] raises λ only on ticks where the level would ask for more (a
+        Levenberg–Marquardt trust region), so a level that is met within Δ stays exact.
+        For a level whose target may be out of reach: its least squares then stops driving
+        directions it barely moves at full speed, which would otherwise chatter at the
+        velocity limits. The levels above are untouched, the levels below keep its nullspace.
         """
         if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 1 <= level <= len(self._levels):
             raise InvalidInput(f"level must be a level number in 1..{len(self._levels)}, got {level!r}")
-        lam = finite_float(damping, "damping", low=0.0)
-        self._damping[int(level)] = lam
+        self._damping[int(level)] = check_damping(damping, step_limit, f"level {level}")
         self._layout = None
 
-    def damping(self, level: int) -> float:
-        """The damping λ of level ``level`` (0: exact)."""
-        return self._damping.get(level, 0.0)
+    def damping(self, level: int) -> tuple[float, float]:
+        """(λ, Δ) of level ``level``: its damping and step limit ((0, inf): exact)."""
+        return self._damping.get(level, (0.0, np.inf))
 
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
@@ -289,7 +291,7 @@ class Stack:
                                   C[j : j + mi] if mi else None, lo[j : j + mi] if mi else None,
                                   hi[j : j + mi] if mi else None, None, name)
             level.weights = np.ones(me + mi)
-            level.damping = 0.0 if hard else self._damping.get(k + 1, 0.0)
+            level.damping, level.step_limit = (0.0, np.inf) if hard else self._damping.get(k + 1, (0.0, np.inf))
             static = all(np.ndim(self._weights.get(t.name, 1.0)) == 0 and self._weights.get(t.name, 1.0) == 1.0
                          and type(t).row_weights is Term.row_weights for t in terms)
             if not hard and not static:

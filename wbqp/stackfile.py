@@ -9,7 +9,7 @@
       - [contacts]
       - [pelvis, com]
       - [posture]
-    damping: {2: 0.5}          # optional: damped least squares on level 2 (λ, units of q̇)
+    damping: {2: {step_limit: 1.0}}   # optional: level 2 asks at most 1 rad/s (damped beyond)
     constraints: [joint_limits]   # hard constraints, held at every level
     tasks:                     # definitions: type + that type's fields (+ weight)
       contacts: {type: Contact}
@@ -142,12 +142,21 @@ def load_stack(path, robot=None) -> Stack:
         stack.add_constraint(terms[n])
     damping = data.get("damping", {}) or {}
     if not isinstance(damping, dict):
-        raise StackFileError(path, f"damping is a mapping {{level number: λ}}, got {damping!r}", key="damping")
-    for level, lam in damping.items():
+        raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "
+                             f"got {damping!r}", key="damping")
+    for level, spec in damping.items():
+        if isinstance(spec, dict):
+            bad = [k for k in spec if k not in ("damping", "step_limit")]
+            if bad:
+                raise StackFileError(path, f"damping of level {level!r}: unknown keys {bad}; valid: damping, step_limit",
+                                     key="damping")
+            args = (spec.get("damping", 0.0), spec.get("step_limit", float("inf")))
+        else:
+            args = (spec, float("inf"))
         try:
-            stack.set_damping(level, lam)
+            stack.set_damping(level, *args)
         except WbqpError as exc:
-            raise StackFileError(path, f"damping {{{level!r}: {lam!r}}}: {exc}", key="damping") from None
+            raise StackFileError(path, f"damping {{{level!r}: {spec!r}}}: {exc}", key="damping") from None
     return stack
 
 

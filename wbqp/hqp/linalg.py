@@ -102,7 +102,8 @@ def polish_active_set(K, d, G, lo, hi, y, rank_tol: float = RANK_TOL, active=Non
 
 
 
-def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL, damping=None) -> np.ndarray:
+def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL, damping=None,
+                        step_limit=None) -> np.ndarray:
     """The minimum-norm lexicographic least-squares x (n,) of stacked equality levels.
 
     ``B`` (m, n) stacks the levels' (weighted) rows, level 1 first, ``c`` (m,) their
@@ -124,19 +125,22 @@ def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_T
     so the longest prefix of undamped levels that fits in n rows is first tried as one
     block; if its rows turn out dependent the levels are taken one by one.
 
-    ``damping`` (optional, one λ ≥ 0 per level): a level with λ > 0 minimises
-    ‖B_k x − c_k‖² + λ²‖z‖² over the component z of its step in its own row space (the
-    coordinates it fixes), so the levels below keep its nullspace.
+    ``damping`` (optional, one λ ≥ 0 per level) and ``step_limit`` (optional, one Δ > 0 per
+    level, inf for none): level k minimises ‖B_k x − c_k‖² + λ²‖z‖² over the component z of
+    its step in its own row space (the coordinates it fixes), so the levels below keep its
+    nullspace; λ is raised above the given one when that is needed for ‖z‖ ≤ Δ (the
+    Levenberg–Marquardt trust region, :func:`_damped`).
     """
     n = B.shape[1]
     lams = [0.0] * len(sizes) if damping is None else [float(v) for v in damping]
-    blocks = [(int(m), lam) for m, lam in zip(sizes, lams) if m]
+    radii = [np.inf] * len(sizes) if step_limit is None else [float(v) for v in step_limit]
+    blocks = [(int(m), lam, rad) for m, lam, rad in zip(sizes, lams, radii) if m]
     k, total = 0, 0
-    while k < len(blocks) and blocks[k][1] == 0.0 and total + blocks[k][0] <= n:
+    while k < len(blocks) and blocks[k][1] == 0.0 and blocks[k][2] == np.inf and total + blocks[k][0] <= n:
         total += blocks[k][0]
         k += 1
     if k > 1:
-        y = _lexicographic(B, c, [(total, 0.0), *blocks[k:]], tol, first_exact=True)
+        y = _lexicographic(B, c, [(total, 0.0, np.inf), *blocks[k:]], tol, first_exact=True)
         if y is not None:
             return y
     return _lexicographic(B, c, blocks, tol)
@@ -148,7 +152,7 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
     x = np.zeros(n)
     Z = None  # orthonormal basis (n, r) of the coordinates still free (None: all, the identity)
     row = 0
-    for k, (mk, lam) in enumerate(sizes):
+    for k, (mk, lam, radius) in enumerate(sizes):
         r = n if Z is None else Z.shape[1]
         if r == 0:
             break
@@ -160,11 +164,9 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
             qr, jpvt, tau, _, _ = _geqp3(M)
             if _rank_of(qr, tol) == r:  # full column rank: z unique, nothing left free below
                 qtr = _ormqr(b"L", b"T", qr, tau, rhs[:, None], 64)[0][:r, 0]
-                if lam:
-                    R = np.triu(qr[:r, :r])
-                    u = _damped(R.T, qtr, lam)
-                else:
-                    u, _ = _trtrs(qr[:r, :r], qtr)
+                u = None if lam else _trtrs(qr[:r, :r], qtr)[0]
+                if u is None or u @ u > radius * radius:
+                    u = _damped(np.triu(qr[:r, :r]).T, qtr, lam, radius)[0]
                 z = np.empty(r)
                 z[jpvt - 1] = u
                 x += z if Z is None else Z @ z
@@ -176,12 +178,14 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
         if kk == 0:
             continue
         rp = rhs[jpvt - 1]
-        if lam:  # min ‖R[:kk]ᵀ u − Pᵀ rhs‖² + λ²‖u‖²
-            u = _damped(np.triu(qr[:kk]), rp, lam)
+        if lam:
+            u = None
         elif kk == mk:
             u, _ = _trtrs(qr[:kk, :kk], rp, trans=1)
         else:  # dependent rows: min ‖R[:kk]ᵀ u − Pᵀ rhs‖, (mk × kk) of full column rank
             u = np.linalg.lstsq(np.triu(qr[:kk]).T, rp, rcond=None)[0]
+        if u is None or u @ u > radius * radius:  # min ‖R[:kk]ᵀ u − Pᵀ rhs‖² + λ²‖u‖², ‖u‖ ≤ Δ
+            u = _damped(np.triu(qr[:kk]), rp, lam, radius)[0]
         V, refl, t = np.zeros((r, 1 + r - kk)), qr[:, :kk], tau[:kk]
         V[:kk, 0] = u
         V[kk:, 1:] = _EYE[: r - kk, : r - kk] if r - kk <= _EYE.shape[0] else np.eye(r - kk)
@@ -198,21 +202,44 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
 _EYE = np.eye(256)
 
 
-def _damped(Rt: np.ndarray, c: np.ndarray, lam: float) -> np.ndarray:
-    """argmin ‖Rtᵀ u − c‖² + λ²‖u‖² for Rt (k, m): the SPD system (Rt Rtᵀ + λ²I) u = Rt c (Cholesky)."""
+def _damped(Rt: np.ndarray, c: np.ndarray, lam: float, radius: float = np.inf) -> tuple[np.ndarray, float]:
+    """(u, λ'): argmin ‖Rtᵀ u − c‖² + λ'²‖u‖² for Rt (k, m) of full row rank, λ' ≥ λ the smallest with ‖u‖ ≤ radius.
+
+    The SPD system (Rt Rtᵀ + α I) u = Rt c, α = λ'², by Cholesky. When λ leaves ‖u‖ > Δ,
+    α is found by Newton's method on 1/‖u(α)‖ = 1/Δ (Moré and Sorensen 1983; Nocedal and
+    Wright, Algorithm 4.3): α ← α + (‖u‖/‖w‖)²(‖u‖ − Δ)/Δ with L w = u, which approaches
+    the root from below, monotonically; stopped at |‖u‖ − Δ| ≤ 1e-6·Δ or 30 steps
+    (then ‖u‖ is still within a few percent of Δ).
+    """
     G = Rt @ Rt.T
-    G.flat[:: G.shape[0] + 1] += lam * lam
-    L, _ = _potrf(G, lower=1)  # G ⪰ λ²I: positive definite
-    return _potrs(L, Rt @ c, lower=1)[0]
+    g = Rt @ c
+    diag = G.flat[:: G.shape[0] + 1].copy()
+    alpha = lam * lam
+    for _ in range(30):
+        G.flat[:: G.shape[0] + 1] = diag + alpha
+        L, info = _potrf(G, lower=1)
+        if info:  # α = 0 on a numerically singular Rt: start the trust-region search from a tiny damping
+            alpha = max(alpha * 10.0, 1e-12 * float(diag.max(initial=1.0)))
+            continue
+        u = _potrs(L, g, lower=1)[0]
+        nu = float(np.sqrt(u @ u))
+        if nu <= radius * (1.0 + 1e-6):
+            return u, float(np.sqrt(alpha))
+        w = _trtrs(L, u, lower=1)[0]
+        alpha += (nu * nu / float(w @ w)) * (nu - radius) / radius
+    return u, float(np.sqrt(alpha))
 
 
-def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float) -> np.ndarray:
-    """argmin ‖M z − c‖² + λ²‖z‖² with z in row(M) = span Q[:, :k] (Q from :func:`lstsq_and_null` with ``full``)."""
+def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float,
+                radius: float = np.inf) -> tuple[np.ndarray, float]:
+    """(z, λ'): argmin ‖M z − c‖² + λ'²‖z‖² with z in row(M) = span Q[:, :k] (Q from
+    :func:`lstsq_and_null` with ``full``), λ' ≥ λ the smallest damping with ‖z‖ ≤ radius."""
     if k == 0:
-        return np.zeros(M.shape[1])
+        return np.zeros(M.shape[1]), lam
     Q1 = Q[:, :k]
     B = M @ Q1
-    return Q1 @ _damped(B.T, c, lam)
+    u, lam = _damped(B.T, c, lam, radius)
+    return Q1 @ u, lam
 
 
 def _rank_of(qr: np.ndarray, tol: float) -> int:

@@ -59,21 +59,19 @@ class Level:
     row space of W A left free by the levels above (units of x: rad/s, m/s), so that
     directions the level barely moves are not driven at full speed when its target is out
     of reach; the levels below still get the whole nullspace of W A. λ = 0: exact.
+    step_limit: Δ > 0 (default inf): the largest ‖z‖ the level may ask; when its step
+    would be longer, λ is raised to the smallest damping that brings it to Δ (a
+    Levenberg–Marquardt trust region). A level that is met within Δ stays exact.
     ``copy=False`` keeps the given arrays (they are still checked): for callers that build
     fresh arrays every call, such as :class:`wbqp.Stack`.
     """
 
-    __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "upper", "weights")
+    __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "step_limit", "upper", "weights")
 
     def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = "",
-                 copy: bool = True, damping: float = 0.0):
+                 copy: bool = True, damping: float = 0.0, step_limit: float = np.inf):
         self.name = name
-        try:
-            self.damping = float(damping)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"level {name!r}: damping must be a number ≥ 0, got {damping!r}") from None
-        if not np.isfinite(self.damping) or self.damping < 0:
-            raise InvalidInput(f"level {name!r}: damping must be a finite number ≥ 0, got {damping!r}")
+        self.damping, self.step_limit = check_damping(damping, step_limit, f"level {name!r}")
         self.A = _array(A, "A", name, 2, copy)
         self.b = _array(b, "b", name, 1, copy)
         self.C = _array(C, "C", name, 2, copy)
@@ -130,7 +128,7 @@ class Level:
         if C is not None and (np.isnan(lower).any() or np.isnan(upper).any()):
             raise InvalidInput(f"level {name!r}: NaN bounds")
         self.name, self.A, self.b, self.C, self.lower, self.upper = name, A, b, C, lower, upper
-        self.damping = 0.0
+        self.damping, self.step_limit = 0.0, np.inf
         self.n = (A if A is not None else C).shape[1]
         self.weights = np.ones((0 if A is None else A.shape[0]) + (0 if C is None else C.shape[0])) if weights is None else weights
         return self
@@ -168,8 +166,23 @@ class Level:
         return f
 
     def __repr__(self) -> str:
-        damp = f", damping={self.damping:g}" if self.damping else ""
+        damp = (f", damping={self.damping:g}" if self.damping else "") + \
+               (f", step_limit={self.step_limit:g}" if self.step_limit < np.inf else "")
         return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n}{damp})"
+
+
+def check_damping(damping, step_limit, where: str) -> tuple[float, float]:
+    """(λ, Δ) as floats: λ finite ≥ 0, Δ > 0 (inf allowed); InvalidInput naming ``where`` otherwise."""
+    try:
+        lam, radius = float(damping), float(step_limit)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{where}: damping must be a number ≥ 0 and step_limit a number > 0, "
+                           f"got {damping!r}, {step_limit!r}") from None
+    if not np.isfinite(lam) or lam < 0:
+        raise InvalidInput(f"{where}: damping must be a finite number ≥ 0, got {damping!r}")
+    if np.isnan(radius) or radius <= 0:
+        raise InvalidInput(f"{where}: step_limit must be a number > 0 (inf: none), got {step_limit!r}")
+    return lam, radius
 
 
 def _shape(a):

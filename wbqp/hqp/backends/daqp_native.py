@@ -87,10 +87,11 @@ def independent_rows(M: np.ndarray, c: np.ndarray, tol: float = 1e-9) -> tuple[n
 def exact_metric(levels: list[Level], rtol: float = 1e-9) -> bool:
     """True when DAQP's metric equals the documented one for every level (see module docstring).
 
-    A damped level (``Level.damping`` > 0) is never: DAQP's hierarchical mode has no damping.
+    A damped level (``Level.damping`` > 0 or a finite ``step_limit``) is never: DAQP's
+    hierarchical mode has no damping.
     """
     for lvl in levels:
-        if lvl.damping:
+        if lvl.damping or lvl.step_limit < np.inf:
             return False
         if lvl.C is None:
             continue
@@ -111,7 +112,7 @@ class DaqpBackend(Backend):
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         import daqp
 
-        damped = [k + 1 for k, lvl in enumerate(levels) if lvl.damping]
+        damped = [k + 1 for k, lvl in enumerate(levels) if lvl.damping or lvl.step_limit < np.inf]
         if damped:
             raise InvalidInput(f"backend 'daqp' cannot damp levels {damped}: DAQP's hierarchical mode solves them "
                                "exactly; use backend 'default' or 'nullspace', or set their damping to 0")

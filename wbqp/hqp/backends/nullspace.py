@@ -156,12 +156,13 @@ class NullspaceBackend(Backend):
         hard rows (equalities within 1e-7·(1 + max|b|), inequalities within 1e-10·(1 + max|Cx|)).
         ``info["hard_violation"]`` is the violation found, so the Solver need not recompute it.
         """
-        blocks, rhs, sizes, damping = [], [], [], []
+        blocks, rhs, sizes, damping, limits = [], [], [], [], []
         if hard is not None and hard.A is not None:
             blocks.append(hard.A)
             rhs.append(hard.b)
             sizes.append(hard.A.shape[0])
             damping.append(0.0)
+            limits.append(np.inf)
         for lvl in levels:
             w = lvl.weights
             if lvl.C is not None and (w[lvl.A.shape[0] if lvl.A is not None else 0 :] > 0).any():
@@ -178,9 +179,10 @@ class NullspaceBackend(Backend):
                 rhs.append(w[keep] * lvl.b[keep])
             sizes.append(blocks[-1].shape[0])
             damping.append(lvl.damping)
+            limits.append(lvl.step_limit)
         if not blocks:
             return None
-        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol, damping)
+        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol, damping, limits)
         violation = 0.0
         if hard is not None:
             if hard.A is not None:
@@ -223,18 +225,18 @@ class NullspaceBackend(Backend):
             if M is None and m == 0:
                 status.append("optimal")  # nothing this level can still change
                 continue
-            Q, k_rank = np.eye(r), 0
+            Q, k_rank, lam = np.eye(r), 0, lvl.damping
             if M is not None:
                 z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
-                if lvl.damping:
-                    z = damped_step(M, c, Q, k_rank, lvl.damping)
+                if lvl.damping or z @ z > lvl.step_limit**2:
+                    z, lam = damped_step(M, c, Q, k_rank, lvl.damping, lvl.step_limit)
                 if m == 0 and self.fast_path and ineq.holds(x0 + Z @ z):
                     x0, Z = x0 + Z @ z, Z @ N
                     status.append("optimal")
                     continue
             if fast_only:
                 return None
-            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq)
+            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam)
             qp_count += 1
             if y is None:
                 self._raise_failure(k, ineq, x0, Z)
@@ -264,7 +266,7 @@ class NullspaceBackend(Backend):
             x = x0
         return x, status, info
 
-    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq):
+    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam=0.0):
         """Solve level k's QP in (y, s) with z = Q y, then polish it; y (and s) or None."""
         r = Z.shape[1]
         C = lvl.C[keep_in] if lvl.C is not None else np.zeros((0, x0.size))
@@ -273,7 +275,7 @@ class NullspaceBackend(Backend):
         H = np.zeros((r + m, r + m))
         g = np.zeros(r + m)
         me = 0 if M is None else M.shape[0]
-        lam = lvl.damping if M is not None else 0.0
+        lam = lam if M is not None else 0.0  # the level's damping, raised by its step limit if needed
         md = k_rank if lam > 0 else 0  # damping rows λ·y on the level's row space (the null block stays free)
         K = np.zeros((me + m + md, r + m))  # the level's residual is ‖K y − d‖
         d = np.zeros(me + m + md)
