@@ -331,11 +331,12 @@ def _random_equalities(rng, n):
         A = rng.normal(size=(m, n))
         if m > 2 and rng.random() < 0.4:
             A[-1] = A[0] - 2.0 * A[1]  # a dependent row
-        levels.append(hqp.Level(A=A, b=rng.normal(size=m), weights=rng.uniform(0.5, 2.0, m)))
+        limit = float(rng.uniform(0.3, 3.0)) if rng.random() < 0.3 else np.inf  # a step limit, active or not
+        levels.append(hqp.Level(A=A, b=rng.normal(size=m), weights=rng.uniform(0.5, 2.0, m), step_limit=limit))
     return levels
 
 
-@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("seed", range(60))
 def test_lexicographic_least_squares_matches_the_cascade(seed):
     from wbqp.hqp.backends.nullspace import NullspaceBackend
 

@@ -292,9 +292,9 @@ class Stack:
                                   hi[j : j + mi] if mi else None, None, name)
             level.weights = np.ones(me + mi)
             level.damping, level.step_limit = (0.0, np.inf) if hard else self._damping.get(k + 1, (0.0, np.inf))
-            static = all(np.ndim(self._weights.get(t.name, 1.0)) == 0 and self._weights.get(t.name, 1.0) == 1.0
-                         and type(t).row_weights is Term.row_weights for t in terms)
-            if not hard and not static:
+            # weights set once per layout (set_weight starts a new one) unless a term's change per tick
+            static = all(type(t).row_weights is Term.row_weights or t.row_weights_fixed for t in terms)
+            if not hard:
                 level.weights = self._level_weights(terms, level.weights)
             plan.append((level, None if hard or static else terms))
             i, j = i + me, j + mi

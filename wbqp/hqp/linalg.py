@@ -135,19 +135,23 @@ def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_T
     lams = [0.0] * len(sizes) if damping is None else [float(v) for v in damping]
     radii = [np.inf] * len(sizes) if step_limit is None else [float(v) for v in step_limit]
     blocks = [(int(m), lam, rad) for m, lam, rad in zip(sizes, lams, radii) if m]
-    k, total = 0, 0
-    while k < len(blocks) and blocks[k][1] == 0.0 and blocks[k][2] == np.inf and total + blocks[k][0] <= n:
+    k, total, radius = 0, 0, np.inf
+    while k < len(blocks) and blocks[k][1] == 0.0 and total + blocks[k][0] <= n:
         total += blocks[k][0]
+        radius = min(radius, blocks[k][2])
         k += 1
     if k > 1:
-        y = _lexicographic(B, c, [(total, 0.0, np.inf), *blocks[k:]], tol, first_exact=True)
+        # a step limit in the prefix: its level's step is one orthogonal part of the prefix's
+        # step, so the merged solve is exact when that whole step is within the limit
+        y = _lexicographic(B, c, [(total, 0.0, np.inf), *blocks[k:]], tol, first_exact=True, first_radius=radius)
         if y is not None:
             return y
     return _lexicographic(B, c, blocks, tol)
 
 
-def _lexicographic(B, c, sizes, tol, first_exact=False):
-    """See :func:`lexicographic_lstsq`; with ``first_exact``, None if block 1 is rank-deficient."""
+def _lexicographic(B, c, sizes, tol, first_exact=False, first_radius=np.inf):
+    """See :func:`lexicographic_lstsq`; with ``first_exact``, None if block 1 is rank-deficient
+    or its step is longer than ``first_radius``."""
     n = B.shape[1]
     x = np.zeros(n)
     Z = None  # orthonormal basis (n, r) of the coordinates still free (None: all, the identity)
@@ -169,6 +173,8 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
                     u = _damped(np.triu(qr[:r, :r]).T, qtr, lam, radius)[0]
                 z = np.empty(r)
                 z[jpvt - 1] = u
+                if first_exact and k == 0 and z @ z > first_radius * first_radius:
+                    return None
                 x += z if Z is None else Z @ z
                 return x
         qr, jpvt, tau, _, _ = _geqp3(M.T)  # Mᵀ P = Q R
@@ -193,6 +199,8 @@ def _lexicographic(B, c, sizes, tol, first_exact=False):
         if Z is None:
             x += V[:, 0]
             Z = V[:, 1:]
+            if first_exact and k == 0 and x @ x > first_radius * first_radius:
+                return None
         else:
             x += Z @ V[:, 0]
             Z = Z @ V[:, 1:]
