@@ -413,6 +413,17 @@ def test_a_step_limit_leaves_a_short_step_exact_and_damps_a_long_one_to_the_limi
             np.testing.assert_allclose(z, _damped_reference(A, b, lam), atol=1e-6)
 
 
+def test_a_step_limit_acts_on_the_whole_x_on_every_path():
+    """The least-squares pass and the cascade (a QP's point for level 1) give the same damped level 2."""
+    L1, L2 = hqp.Level(A=[[1.0, 0.0]], b=[0.0]), hqp.Level(A=[[0.0, 1.0]], b=[2.0], step_limit=1.0)
+    hard = hqp.Level(C=[[0.0, 1.0]], lower=[0.5], upper=[np.inf], name="x2 >= 0.5")
+    for backend, options in (("nullspace", {}), ("nullspace", {"fast_path": False}), ("default", {})):
+        np.testing.assert_allclose(hqp.Solver(backend, **options).solve([L1, L2], hard).x, [0.0, 1.0], atol=1e-8)
+    for lo in (0.999999, 1.000001):  # no jump when the bound crosses the limited step
+        hard = hqp.Level(C=[[0.0, 1.0]], lower=[lo], upper=[np.inf])
+        assert abs(hqp.solve([L1, L2], hard).x[1] - max(lo, 1.0)) < 1e-8
+
+
 @pytest.mark.parametrize("bad", [-0.1, float("nan"), "a lot"])
 def test_bad_damping_is_refused(bad):
     with pytest.raises(InvalidInput, match="damping"):
@@ -425,4 +436,8 @@ def test_pinv_and_weighted_honour_the_level_damping():
     x = hqp.solve([hqp.Level(A=A, b=b, damping=0.7)], backend="pinv").x
     np.testing.assert_allclose(x, _damped_reference(A, b, 0.7), atol=1e-9)
     x = hqp.solve([hqp.Level(A=A, b=b, damping=0.7)], backend="weighted").x
-    np.testing.assert_allclose(x, np.linalg.solve(A.T @ A + 0.49 * np.eye(4), A.T @ b), atol=1e-6)
+    P = np.linalg.pinv(A) @ A  # the damping acts on the level's row space only; null(A) is the levels' below
+    np.testing.assert_allclose(P @ x, _damped_reference(A, b, 0.7), atol=1e-6)
+    x = hqp.solve([hqp.Level(A=[[1.0, 0, 0]], b=[1.0], damping=0.1), hqp.Level(A=[[0, 1.0, 0]], b=[1.0])],
+                  backend="weighted").x
+    np.testing.assert_allclose(x[:2], [1 / 1.01, 1.0], atol=1e-6)  # the level below is not damped

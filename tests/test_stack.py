@@ -124,3 +124,63 @@ def test_damping_is_per_level_and_checked(robot):
                      ((True, 0.1), "level number"), ((1, 0.0, 0.0), "step_limit"), ((1, 0.0, "far"), "step_limit")]:
         with pytest.raises(wbqp.InvalidInput, match=msg):
             stack.set_damping(*bad)
+
+
+def _rows_per_level(stack, robot):
+    robot.update(robot.home())
+    levels, hard, numbers = stack.assemble(1e-3)
+    return numbers, [lvl.m_eq for lvl in levels], None if hard is None else hard.m_eq
+
+
+def test_online_moves_change_the_cached_row_layout(robot):
+    """The stack reuses its row buffers between ticks; moving a term must still regroup the rows."""
+    stack = wbqp.Stack([Contact(robot), [CoM(robot), Posture(robot)]])
+    _rows_per_level(stack, robot)
+    stack.move("posture", 3)
+    assert _rows_per_level(stack, robot) == ([1, 2, 3], [20, 3, 39], None)
+    stack.move("com", 1)
+    assert _rows_per_level(stack, robot) == ([1, 2], [23, 39], None)
+    stack.add_constraint(stack.remove("com"))
+    assert _rows_per_level(stack, robot) == ([1, 2], [20, 39], 3)
+
+
+def test_row_weights_follow_a_new_row_selection(robot):
+    joints = robot.actuated_joint_names[:4]
+    posture = Posture(robot, joints=joints, joint_weights={joints[0]: 5.0}, indices=[0, 1])
+    stack = wbqp.Stack([Contact(robot), posture])
+    robot.update(robot.home())
+    assert stack.assemble(1e-3)[0][1].weights.tolist() == [5.0, 1.0]
+    posture.set_indices([2, 3])
+    assert stack.assemble(1e-3)[0][1].weights.tolist() == [1.0, 1.0]
+
+
+def test_damping_stays_with_its_level_when_levels_are_renumbered(robot):
+    stack = wbqp.Stack([Contact(robot), CoM(robot), Pelvis(robot), Posture(robot)])
+    stack.set_damping(3, step_limit=0.5)  # the pelvis level
+    stack.remove("com")
+    assert stack.damping(2) == (0.0, 0.5) and stack.damping(3) == (0.0, np.inf)
+
+
+class _Bad(wbqp.tasks.base.Task):
+    dim = 3
+
+    def __init__(self, robot, rows):
+        super().__init__(robot, "bad")
+        self.rows = rows
+
+    def compute(self, dt, t=0.0):
+        self.A, self.b, self.C, self.lower, self.upper = self.rows(self.robot.nv)
+
+
+@pytest.mark.parametrize("rows, message", [
+    (lambda nv: (np.zeros((3, nv)), np.zeros(1), None, None, None), "b must have shape (3,)"),
+    (lambda nv: (np.zeros(nv), np.zeros(nv), None, None, None), "A must have shape (rows, 45)"),
+    (lambda nv: (None, None, np.eye(nv)[:2], np.array([1.0, 0.0]), np.array([0.0, 1.0])), "admit no value"),
+    (lambda nv: (None, None, np.eye(nv)[:1], np.array([np.inf]), np.array([np.inf])), "admit no value"),
+    (lambda nv: (np.full((3, nv), np.nan), np.zeros(3), None, None, None), "non-finite"),
+])
+def test_bad_rows_of_a_term_are_refused_by_name(robot, rows, message):
+    stack = wbqp.Stack([Contact(robot), _Bad(robot, rows)])
+    robot.update(robot.home())
+    with pytest.raises(wbqp.InvalidInput, match="bad: .*" + message.replace("(", r"\(").replace(")", r"\)")):
+        stack.assemble(1e-3)

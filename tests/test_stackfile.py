@@ -99,6 +99,10 @@ BAD = [
     ("constraints: [limits]", "damping: {2: -1}\nconstraints: [limits]", ["key 'damping'", "finite number"]),
     ("constraints: [limits]", "damping: [0.5]\nconstraints: [limits]", ["key 'damping'", "level number: λ"]),
     ("constraints: [limits]", "damping: {2: {step: 1}}\nconstraints: [limits]", ["key 'damping'", "unknown keys ['step']", "step_limit"]),
+    ("constraints: [limits]", "damping: 0\nconstraints: [limits]", ["key 'damping'", "mapping"]),
+    ("constraints: [limits]", "damping: {2: true}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
+    ("constraints: [limits]", "damping: {2: '0.1'}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
+    ("constraints: [limits]", "damping: {2: {damping: true}}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
 ]
 
 

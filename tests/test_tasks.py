@@ -305,3 +305,16 @@ def test_frame_hold_offset_moves_the_held_target(robot):
     assert np.allclose(e[:3], [0.4, 0.0, -0.1]) and np.allclose(e[3:], 0.0)
     with pytest.raises(wbqp.InvalidInput, match="hold_offset"):
         wbqp.tasks.Frame(robot, "arm1_8", hold_offset=[0.4, 0.0])
+
+
+def test_a_trajectory_is_sampled_once_per_tick(robot):
+    from wbqp.tasks import CoM
+
+    calls = []
+    com = CoM(robot)
+    robot.update(robot.home())
+    c0 = robot.com()
+    com.set_trajectory(lambda t: (calls.append(t), (c0, None))[1])
+    for k in range(3):
+        com.compute(1e-3, k * 1e-3)
+    assert calls == [0.0, 1e-3, 2e-3]

@@ -10,8 +10,10 @@ It prints as a one-liner in the spirit of OpenSoT's "math of tasks"::
     contacts / (pelvis[rx,ry,rz] + com) / posture << joint_limits + velocity_limits
 
 and :meth:`Stack.status` gives a table of each term's level, weight and error with its unit.
-Changes between ticks (add, remove, move, reweight, deactivate a term; targets, gains,
-indices on the terms themselves) take effect at the next tick and rebuild nothing else.
+Changes between ticks (add, remove, move, reweight, damp, deactivate a term; targets,
+gains, indices on the terms themselves) take effect at the next tick. The row buffers
+are reused while the layout (each active term's level and row shapes) stays the same,
+and rebuilt when it changes.
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ from .terms import Term, finite_float, finite_vector
 
 def _rows(M) -> int:
     return 0 if M is None else M.shape[0]
+
+
+def _shape(M):
+    return None if M is None else M.shape
 
 
 def _entry(item):
@@ -56,7 +62,7 @@ class Stack:
         self._weights: dict[str, float | np.ndarray] = {}
         self._hard: list[Term] = []
         self._layout = None  # (row layout, (buffers, per-group Level)) of the last tick, reused while it holds
-        self._damping: dict[int, tuple[float, float]] = {}  # level number -> (λ, Δ)
+        self._damping: dict[int, tuple[list, tuple[float, float]]] = {}  # id(level's term list) -> (it, (λ, Δ))
         self._terms: dict[str, Term] = {}
         self.robot = None  # the RobotModel every term is built for (set by the first term)
         if isinstance(levels, Term) or (isinstance(levels, tuple) and len(levels) == 2 and isinstance(levels[0], Term)):
@@ -158,12 +164,19 @@ class Stack:
         """
         if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 1 <= level <= len(self._levels):
             raise InvalidInput(f"level must be a level number in 1..{len(self._levels)}, got {level!r}")
-        self._damping[int(level)] = check_damping(damping, step_limit, f"level {level}")
+        lvl = self._levels[int(level) - 1]
+        self._damping[id(lvl)] = (lvl, check_damping(damping, step_limit, f"level {level}"))
         self._layout = None
 
     def damping(self, level: int) -> tuple[float, float]:
-        """(λ, Δ) of level ``level``: its damping and step limit ((0, inf): exact)."""
-        return self._damping.get(level, (0.0, np.inf))
+        """(λ, Δ) of level ``level``: its damping and step limit ((0, inf): exact).
+
+        The damping belongs to the level, not to its number: it follows the level when
+        levels above it are removed, and goes with it when it empties.
+        """
+        lvl = self._levels[level - 1] if 1 <= level <= len(self._levels) else None
+        entry = self._damping.get(id(lvl))
+        return entry[1] if entry is not None and entry[0] is lvl else (0.0, np.inf)
 
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
@@ -239,25 +252,34 @@ class Stack:
                 term.compute(dt, t)
         groups = [[term for term in lvl if term.active] for lvl in self._levels]
         groups.append([term for term in self._hard if term.active])
-        layout = tuple((term, _rows(term.A), _rows(term.C)) for g in groups for term in g)
+        # the layout: each term's group and the shapes it wrote (and its row selection, which
+        # a term's own row weights may follow); a new layout is checked and allocated once
+        layout = tuple((k, term, _shape(term.A), _shape(term.b), _shape(term.C), _shape(term.lower),
+                        _shape(term.upper), id(getattr(term, "indices", None)))
+                       for k, g in enumerate(groups) for term in g)
         if self._layout is None or self._layout[0] != layout:
-            self._layout = (layout, self._allocate(groups, layout))
+            self._check_shapes(layout)
+            self._layout = (layout, self._allocate(groups))
         buffers, plan = self._layout[1]
         E, e, C, lo, hi = buffers
         i = j = 0
-        for term, me, mi in layout:
-            if me:
+        for _, term, sa, _, sc, _, _, _ in layout:
+            if sa:
+                me = sa[0]
                 E[i : i + me] = term.A
                 e[i : i + me] = term.b
                 i += me
-            if mi:
+            if sc:
+                mi = sc[0]
                 C[j : j + mi] = term.C
                 lo[j : j + mi] = term.lower
                 hi[j : j + mi] = term.upper
                 j += mi
-        # one finiteness check for every row (the sums are finite unless an entry is not, or they overflow)
-        if not np.isfinite(E.sum() + e.sum() + C.sum()) or np.isnan(lo.sum() + hi.sum()):
-            self._refuse_non_finite(layout)
+        # one finiteness check for every row (the sums are finite unless an entry is not, or
+        # they overflow), and lower ≤ upper with no +inf lower nor −inf upper (NaN fails it too)
+        if not np.isfinite(E.sum() + e.sum() + C.sum()) or (lo.size and not (
+                (lo <= hi).all() and lo.max() < np.inf and hi.min() > -np.inf)):
+            self._refuse_bad_rows(layout)
         out, numbers, hard = [], [], None
         for k, (level, terms) in enumerate(plan):
             if level is None:
@@ -271,10 +293,10 @@ class Stack:
                 numbers.append(k + 1)
         return out, hard, numbers
 
-    def _allocate(self, groups, layout):
+    def _allocate(self, groups):
         """Buffers for a row layout and one Level per group (views of the buffers)."""
-        m_eq = sum(me for _, me, _ in layout)
-        m_in = sum(mi for _, _, mi in layout)
+        m_eq = sum(_rows(t.A) for g in groups for t in g)
+        m_in = sum(_rows(t.C) for g in groups for t in g)
         nv = self.robot.nv if self.robot is not None else 0
         E, e = np.zeros((m_eq, nv)), np.zeros(m_eq)
         C, lo, hi = np.zeros((m_in, nv)), np.zeros(m_in), np.zeros(m_in)
@@ -291,7 +313,7 @@ class Stack:
                                   C[j : j + mi] if mi else None, lo[j : j + mi] if mi else None,
                                   hi[j : j + mi] if mi else None, None, name)
             level.weights = np.ones(me + mi)
-            level.damping, level.step_limit = (0.0, np.inf) if hard else self._damping.get(k + 1, (0.0, np.inf))
+            level.damping, level.step_limit = (0.0, np.inf) if hard else self.damping(k + 1)
             # weights set once per layout (set_weight starts a new one) unless a term's change per tick
             static = all(type(t).row_weights is Term.row_weights or t.row_weights_fixed for t in terms)
             if not hard:
@@ -320,14 +342,34 @@ class Stack:
             w_in.append(full[me:])
         return np.concatenate(w_eq + w_in)
 
-    def _refuse_non_finite(self, layout) -> None:
-        for term, me, mi in layout:
-            for key, arr in (("A", term.A if me else None), ("b", term.b if me else None), ("C", term.C if mi else None)):
+    def _check_shapes(self, layout) -> None:
+        """Each term's rows: A (m, nv) with b (m,), C (m', nv) with lower, upper (m',)."""
+        nv = self.robot.nv if self.robot is not None else None
+        for _, term, sa, sb, sc, sl, su, _ in layout:
+            for key, M, vecs in (("A", sa, (("b", sb),)), ("C", sc, (("lower", sl), ("upper", su)))):
+                if M is None:
+                    if any(v is not None for _, v in vecs):
+                        raise InvalidInput(f"{term.name}: it wrote {', '.join(k for k, v in vecs if v is not None)} without {key}")
+                    continue
+                if len(M) != 2 or (nv is not None and M[1] != nv):
+                    raise InvalidInput(f"{term.name}: {key} must have shape (rows, {nv}), got {M}")
+                for vkey, v in vecs:
+                    if v != (M[0],):
+                        raise InvalidInput(f"{term.name}: {vkey} must have shape ({M[0]},) for its {M[0]} rows of {key}, got {v}")
+
+    def _refuse_bad_rows(self, layout) -> None:
+        """Name the term whose rows are not finite, or whose bounds are NaN, +inf below, −inf above or crossed."""
+        for _, term, sa, _, sc, _, _, _ in layout:
+            for key, arr in (("A", term.A if sa else None), ("b", term.b if sa else None), ("C", term.C if sc else None)):
                 if arr is not None and not np.isfinite(arr).all():
                     bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
                     raise InvalidInput(f"{term.name}: its rows ({key}) have non-finite entries at {bad} this tick")
-            if mi and (np.isnan(term.lower).any() or np.isnan(term.upper).any()):
-                raise InvalidInput(f"{term.name}: its bounds have NaN entries this tick")
+            if sc:
+                lo, hi = term.lower, term.upper
+                bad = np.flatnonzero(np.isnan(lo) | np.isnan(hi) | (lo == np.inf) | (hi == -np.inf) | (lo > hi))
+                if bad.size:
+                    raise InvalidInput(f"{term.name}: bounds at rows {bad[:5].tolist()} admit no value "
+                                       f"(lower {lo[bad[:5]].tolist()}, upper {hi[bad[:5]].tolist()}) this tick")
 
     def _row_weights(self, term: Term) -> np.ndarray:
         m = (term.A.shape[0] if term.A is not None else 0) + (term.C.shape[0] if term.C is not None else 0)

@@ -140,19 +140,26 @@ def load_stack(path, robot=None) -> Stack:
         if "weight" in defs[n]:
             raise StackFileError(path, "a hard constraint has no weight", task=n, key="weight")
         stack.add_constraint(terms[n])
-    damping = data.get("damping", {}) or {}
-    if not isinstance(damping, dict):
+    damping = data.get("damping")
+    if damping is not None and not isinstance(damping, dict):
         raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "
                              f"got {damping!r}", key="damping")
-    for level, spec in damping.items():
+
+    def number(v, what, level):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise StackFileError(path, f"damping of level {level!r}: {what} must be a number, got {v!r}", key="damping")
+        return float(v)
+
+    for level, spec in (damping or {}).items():
         if isinstance(spec, dict):
             bad = [k for k in spec if k not in ("damping", "step_limit")]
             if bad:
                 raise StackFileError(path, f"damping of level {level!r}: unknown keys {bad}; valid: damping, step_limit",
                                      key="damping")
-            args = (spec.get("damping", 0.0), spec.get("step_limit", float("inf")))
+            args = (number(spec.get("damping", 0.0), "damping", level),
+                    number(spec.get("step_limit", float("inf")), "step_limit", level))
         else:
-            args = (spec, float("inf"))
+            args = (number(spec, "λ", level), float("inf"))
         try:
             stack.set_damping(level, *args)
         except WbqpError as exc:

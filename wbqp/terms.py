@@ -133,7 +133,8 @@ class Term:
     """
 
     kind: ClassVar[str] = "task"
-    #: True when :meth:`row_weights` changes only with the rows (the stack then reads it once per row layout).
+    #: True when :meth:`row_weights` changes only with the rows or the row selection (``indices``):
+    #: the stack then reads it once per row layout. A type whose weights vary otherwise sets False.
     row_weights_fixed: ClassVar[bool] = True
     #: True when the term has an error e(q) whose Jacobian is checked by finite differences.
     has_error: ClassVar[bool] = True

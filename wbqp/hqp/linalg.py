@@ -238,16 +238,24 @@ def _damped(Rt: np.ndarray, c: np.ndarray, lam: float, radius: float = np.inf) -
     return u, float(np.sqrt(alpha))
 
 
-def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float,
-                radius: float = np.inf) -> tuple[np.ndarray, float]:
-    """(z, λ'): argmin ‖M z − c‖² + λ'²‖z‖² with z in row(M) = span Q[:, :k] (Q from
-    :func:`lstsq_and_null` with ``full``), λ' ≥ λ the smallest damping with ‖z‖ ≤ radius."""
+def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float, radius: float = np.inf,
+                offset: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """(z, λ'): argmin ‖M z − c‖² + λ'²‖s + Q₁ᵀz‖² over z in row(M) = span Q₁, Q₁ = Q[:, :k].
+
+    Q is from :func:`lstsq_and_null` with ``full``. ``offset`` s (k,) is the component the
+    point z is added to already has in those directions (default 0), so that the damping
+    and the limit ‖s + Q₁ᵀz‖ ≤ ``radius`` apply to the level's component of the whole x,
+    whatever point the levels above left. λ' ≥ λ is the smallest damping within the limit.
+    """
     if k == 0:
         return np.zeros(M.shape[1]), lam
     Q1 = Q[:, :k]
     B = M @ Q1
-    u, lam = _damped(B.T, c, lam, radius)
-    return Q1 @ u, lam
+    if offset is None:
+        u, lam = _damped(B.T, c, lam, radius)
+        return Q1 @ u, lam
+    u, lam = _damped(B.T, c + B @ offset, lam, radius)  # u = s + Q₁ᵀz
+    return Q1 @ (u - offset), lam
 
 
 def _rank_of(qr: np.ndarray, tol: float) -> int:

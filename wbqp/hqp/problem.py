@@ -63,7 +63,8 @@ class Level:
     would be longer, λ is raised to the smallest damping that brings it to Δ (a
     Levenberg–Marquardt trust region). A level that is met within Δ stays exact.
     ``copy=False`` keeps the given arrays (they are still checked): for callers that build
-    fresh arrays every call, such as :class:`wbqp.Stack`.
+    fresh arrays every call. (:class:`wbqp.Stack` uses :meth:`Level.trusted` on buffers it
+    checks itself every tick.)
     """
 
     __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "step_limit", "upper", "weights")
@@ -115,10 +116,11 @@ class Level:
 
     @classmethod
     def trusted(cls, A, b, C, lower, upper, weights, name: str) -> Level:
-        """A level from arrays a caller has already shaped (float, consistent sizes, lower ≤ upper).
+        """A level from arrays the caller has checked (float, consistent sizes, finite rows, lower ≤ upper).
 
-        The per-tick constructor of :class:`wbqp.Stack`: it skips the shape checks but
-        still refuses non-finite rows (NaN bounds included), naming the level.
+        The constructor :class:`wbqp.Stack` uses on its row buffers, which it checks every
+        tick before a solve (:meth:`wbqp.Stack.assemble`). Here only non-finite entries are
+        refused, which costs one sum per array.
         """
         self = cls.__new__(cls)
         for key, arr in (("A", A), ("b", b), ("C", C)):

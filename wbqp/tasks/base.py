@@ -125,7 +125,6 @@ class Task(Term):
 
     # ------------------------------------------------------------------ rows
     def compute(self, dt: float, t: float = 0.0) -> None:
-        self._follow(t)
         if self._trajectory is not None:
             self._follow(t)
         e, J = self.evaluate()

@@ -40,7 +40,10 @@ first solved as one lexicographic least-squares problem
 (:func:`wbqp.hqp.linalg.lexicographic_lstsq`: one pass of QRs, no nullspace basis);
 if that x meets the hard rows it is the answer (x* is feasible for 𝓘 and optimal
 without it, so every level's constrained optimum equals its unconstrained one and x*
-attains each in turn, the minimum norm included), else the cascade below runs.
+attains each in turn, the minimum norm included), else the cascade below runs. A damped
+or step-limited level (:class:`wbqp.hqp.Level`) damps its component of the whole x, in
+the pass (where the levels above leave none) and in the cascade (where a QP's point may
+leave some), so both paths solve the same problem.
 
 QP engines (:mod:`wbqp.hqp.engines`): ``qp="daqp"`` (default), ``"proxqp"`` (persistent,
 warm-started proxsuite objects per level), or ``"qpsolvers:<solver>"``.
@@ -225,18 +228,23 @@ class NullspaceBackend(Backend):
             if M is None and m == 0:
                 status.append("optimal")  # nothing this level can still change
                 continue
-            Q, k_rank, lam = np.eye(r), 0, lvl.damping
+            Q, k_rank, lam, s = np.eye(r), 0, lvl.damping, None
             if M is not None:
                 z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
-                if lvl.damping or z @ z > lvl.step_limit**2:
-                    z, lam = damped_step(M, c, Q, k_rank, lvl.damping, lvl.step_limit)
+                if lvl.damping or lvl.step_limit < np.inf:
+                    # damping and limit act on the level's component of the whole x (x₀ included),
+                    # as in the least-squares pass, where x₀ has none: the answer is the same on both paths
+                    s = (Z @ Q[:, :k_rank]).T @ x0
+                    u0 = s + Q[:, :k_rank].T @ z
+                    if lvl.damping or u0 @ u0 > lvl.step_limit**2:
+                        z, lam = damped_step(M, c, Q, k_rank, lvl.damping, lvl.step_limit, offset=s)
                 if m == 0 and self.fast_path and ineq.holds(x0 + Z @ z):
                     x0, Z = x0 + Z @ z, Z @ N
                     status.append("optimal")
                     continue
             if fast_only:
                 return None
-            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam)
+            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam, s)
             qp_count += 1
             if y is None:
                 self._raise_failure(k, ineq, x0, Z)
@@ -266,7 +274,7 @@ class NullspaceBackend(Backend):
             x = x0
         return x, status, info
 
-    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam=0.0):
+    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam=0.0, s=None):
         """Solve level k's QP in (y, s) with z = Q y, then polish it; y (and s) or None."""
         r = Z.shape[1]
         C = lvl.C[keep_in] if lvl.C is not None else np.zeros((0, x0.size))
@@ -284,9 +292,12 @@ class NullspaceBackend(Backend):
             H[:k_rank, :k_rank] = MQ.T @ MQ
             g[:k_rank] = -MQ.T @ c
             K[:me, :k_rank], d[:me] = MQ, c
-            if md:
+            if md:  # ½λ²‖s + y[:k]‖²: the level's component of the whole x (s: x₀'s, see cascade)
                 H[np.arange(md), np.arange(md)] += lam**2
                 K[me + m + np.arange(md), np.arange(md)] = lam
+                if s is not None:
+                    g[:md] += lam**2 * s
+                    d[me + m :] = -lam * s
         if m:
             w = lvl.w_in[keep_in]
             H[r + np.arange(m), r + np.arange(m)] = w**2

@@ -60,7 +60,7 @@ class PinvBackend(Backend):
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         limited = [k + 1 for k, lvl in enumerate(levels) if lvl.step_limit < np.inf]
         if limited and not getattr(self, "_told_step_limit", False):
-            log.info("%s: levels %s have a step_limit, which only the cascade backends apply; "
+            log.warning("%s: levels %s have a step_limit, which only the cascade backends apply; "
                      "their constant damping is applied", self.name, limited)
             self._told_step_limit = True
         x = np.zeros(n)

@@ -15,6 +15,7 @@ import logging
 
 import numpy as np
 
+from ..linalg import lstsq_and_null
 from ..problem import Level, NoSolutionFound
 from .base import Backend
 from .nullspace import eliminate_hard_equalities, make_engine
@@ -33,7 +34,7 @@ class WeightedBackend(Backend):
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         limited = [k + 1 for k, lvl in enumerate(levels) if lvl.step_limit < np.inf]
         if limited and not getattr(self, "_told_step_limit", False):
-            log.info("%s: levels %s have a step_limit, which only the cascade backends apply; "
+            log.warning("%s: levels %s have a step_limit, which only the cascade backends apply; "
                      "their constant damping is applied", self.name, limited)
             self._told_step_limit = True
         omega = self.level_weights
@@ -54,8 +55,10 @@ class WeightedBackend(Backend):
                 res0 = lvl.w_eq * (lvl.A @ x0 - lvl.b)
                 H[:r, :r] += w_k * WA.T @ WA
                 g[:r] += w_k * WA.T @ res0
-                if lvl.damping:  # the level's ½λ²‖x‖², weighted like its residual (ZᵀZ = I)
-                    H[np.arange(r), np.arange(r)] += w_k * lvl.damping**2
+                if lvl.damping:  # ½λ²‖P x‖², P the projector on row(W A Z) (x₀ ⟂ Z has no part in it)
+                    _, _, k_rank, Q = lstsq_and_null(WA, None, full=True)
+                    Q1 = Q[:, :k_rank]
+                    H[:r, :r] += w_k * lvl.damping**2 * (Q1 @ Q1.T)
             keep = lvl.w_in > 0
             mk = int(keep.sum())
             if mk:
