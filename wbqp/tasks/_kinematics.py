@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

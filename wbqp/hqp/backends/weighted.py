@@ -20,7 +20,6 @@ from ..problem import Level, NoSolutionFound
 from .base import Backend
 from .nullspace import eliminate_hard_equalities, make_engine
 
-
 log = logging.getLogger(__name__)
 
 class WeightedBackend(Backend):
