@@ -285,7 +285,7 @@ class Stack:
             if level is None:
                 continue
             if terms is not None:  # a level whose weights may change from tick to tick
-                level.weights = self._level_weights(terms, level.weights)
+                level.weights = self._level_weights(terms)
             if k == len(plan) - 1:
                 hard = level
             else:
@@ -312,28 +312,17 @@ class Stack:
             level = Level.trusted(E[i : i + me] if me else None, e[i : i + me] if me else None,
                                   C[j : j + mi] if mi else None, lo[j : j + mi] if mi else None,
                                   hi[j : j + mi] if mi else None, None, name)
-            level.weights = np.ones(me + mi)
             level.damping, level.step_limit = (0.0, np.inf) if hard else self.damping(k + 1)
-            # weights set once per layout (set_weight starts a new one) unless a term's change per tick
-            static = all(type(t).row_weights is Term.row_weights or t.row_weights_fixed for t in terms)
             if not hard:
-                level.weights = self._level_weights(terms, level.weights)
-            plan.append((level, None if hard or static else terms))
+                level.weights = self._level_weights(terms)
+            # weights set once per layout (set_weight starts a new one) unless a term's change per tick
+            static = hard or all(t.row_weights_fixed for t in terms)
+            plan.append((level, None if static else terms))
             i, j = i + me, j + mi
         return (E, e, C, lo, hi), plan
 
-    def _level_weights(self, terms: list[Term], current: np.ndarray) -> np.ndarray:
+    def _level_weights(self, terms: list[Term]) -> np.ndarray:
         """The level's row weights (stack weight × the term's own), equality rows first."""
-        plain = True
-        for term in terms:
-            w = self._weights.get(term.name, 1.0)
-            if np.ndim(w) != 0 or w != 1.0 or term.row_weights() is not None:
-                plain = False
-                break
-        if plain:
-            if not (current == 1.0).all():
-                current = np.ones(current.size)
-            return current
         w_eq, w_in = [], []
         for term in terms:
             full = self._row_weights(term)

@@ -109,17 +109,18 @@ def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_T
     ``B`` (m, n) stacks the levels' (weighted) rows, level 1 first, ``c`` (m,) their
     right-hand sides and ``sizes`` the number of rows of each level. Level k minimises
     ‖B_k x − c_k‖ over the minimisers of the levels above; of the final set x has the
-    minimum norm. ``B`` and ``c`` are overwritten.
+    minimum norm. ``B`` and ``c`` are not modified.
 
-    One pass of column-pivoted Householder QRs (no explicit nullspace basis, no SVD), in
-    the spirit of the complete orthogonal decomposition of Escande, Mansard and Wieber
-    (IJRR 2014). In the coordinates w left free by the levels above, level k's block is
-    factorised Bₖᵀ P = Q R: its rows fix the first rank(Bₖ) coordinates of Qᵀw, and the
-    rows of the levels below are carried into the new coordinates by one ``ormqr``. A
-    block with at least as many rows as free coordinates is factorised as Bₖ P = Q R
-    instead (an ordinary least-squares problem; when it has full column rank nothing is
-    left free and the levels below cannot change x). x is the reflectors applied back to
-    the coordinates, the free ones at zero: the minimum-norm point of the final set.
+    One pass of column-pivoted Householder QRs (no products of projectors, no SVD), in the
+    spirit of the complete orthogonal decomposition of Escande, Mansard and Wieber (IJRR
+    2014). With Z (n × r) an orthonormal basis of the coordinates the levels above left
+    free, level k's block in them, M = Bₖ Z, is factorised Mᵀ P = Q R: its rows fix the
+    first rank(M) coordinates of Qᵀz, and one ``ormqr`` gives both the step Q₁u and the
+    new free basis Z·Q₂. A block with at least as many rows as free coordinates is
+    factorised as M P = Q R instead (an ordinary least-squares problem; when it has full
+    column rank nothing is left free and the levels below cannot change x). Every step
+    lies in the coordinates its level fixes and the free ones stay at zero, so x is the
+    minimum-norm point of the final set.
 
     Levels that together have independent rows are all met exactly, whatever their order,
     so the longest prefix of undamped levels that fits in n rows is first tried as one
