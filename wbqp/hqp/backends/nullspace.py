@@ -143,8 +143,7 @@ class NullspaceBackend(Backend):
     name = "nullspace"
 
     def __init__(self, qp: str | QPEngine = "daqp", fast_path: bool = True, band: float = 1e-9,
-                 rank_tol: float = RANK_TOL, violated_tol: float = 1e-9, damping: float = 0.0):
-        self.damping = float(damping)
+                 rank_tol: float = RANK_TOL, violated_tol: float = 1e-9):
         self.engine = make_engine(qp)
         self.fast_path = fast_path
         self.band = band

@@ -21,8 +21,6 @@ no freedom left) is skipped; ``info["hard_violation_before_clip"]`` and the Solu
 
 from __future__ import annotations
 
-import logging
-
 import numpy as np
 import scipy.linalg
 
@@ -49,8 +47,6 @@ def _damped_pinv_and_rowspace(M: np.ndarray, damping: float):
     return Q1 @ scipy.linalg.cho_solve(scipy.linalg.cho_factor(G, check_finite=False), B.T, check_finite=False), Q1
 
 
-log = logging.getLogger(__name__)
-
 class PinvBackend(Backend):
     name = "pinv"
 
@@ -58,11 +54,7 @@ class PinvBackend(Backend):
         self.damping = damping
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
-        limited = [k + 1 for k, lvl in enumerate(levels) if lvl.step_limit < np.inf]
-        if limited and not getattr(self, "_told_step_limit", False):
-            log.warning("%s: levels %s have a step_limit, which only the cascade backends apply; "
-                     "their constant damping is applied", self.name, limited)
-            self._told_step_limit = True
+        self.warn_step_limits(levels)
         x = np.zeros(n)
         N = np.eye(n)
         stack = ([hard] if hard is not None and hard.A is not None else []) + list(levels)

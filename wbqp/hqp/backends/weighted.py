@@ -11,8 +11,6 @@ n + Σ m_in variables, hard equality rows eliminated as in :mod:`.nullspace`; th
 
 from __future__ import annotations
 
-import logging
-
 import numpy as np
 
 from ..linalg import lstsq_and_null
@@ -20,7 +18,6 @@ from ..problem import Level, NoSolutionFound
 from .base import Backend
 from .nullspace import eliminate_hard_equalities, make_engine
 
-log = logging.getLogger(__name__)
 
 class WeightedBackend(Backend):
     name = "weighted"
@@ -31,11 +28,7 @@ class WeightedBackend(Backend):
         self.eps = regularization
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
-        limited = [k + 1 for k, lvl in enumerate(levels) if lvl.step_limit < np.inf]
-        if limited and not getattr(self, "_told_step_limit", False):
-            log.warning("%s: levels %s have a step_limit, which only the cascade backends apply; "
-                     "their constant damping is applied", self.name, limited)
-            self._told_step_limit = True
+        self.warn_step_limits(levels)
         omega = self.level_weights
         if omega is None:
             omega = [10.0 ** (4 - 2 * k) for k in range(len(levels))]
