@@ -38,8 +38,6 @@ from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_array, register
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
 
 @register
 class Contact(Task):
@@ -152,7 +150,7 @@ class Contact(Task):
                 anchor[0] = oMf.translation - offset
             if anchor[1] is None:
                 anchor[1] = oMf.rotation.copy()  # oMf's arrays are views of pinocchio's data
-            J6 = pin.getFrameJacobian(model, data, fid, _LWA)
+            J6 = pin.getFrameJacobian(model, data, fid, kin.LWA)
             k = 5 * i
             e[k : k + 3] = anchor[0] + offset - oMf.translation
             J[k : k + 3] = J6[:3]

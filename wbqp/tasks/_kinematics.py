@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED  # "world" Jacobians (see wbqp.robot)
 
 
 def point_world(robot, fid: int, point_local: np.ndarray | None):
@@ -19,7 +19,7 @@ def point_world(robot, fid: int, point_local: np.ndarray | None):
     J_ω (3, nv) the frame's angular-velocity Jacobian, both in world axes.
     """
     oMf = robot.data.oMf[fid]
-    J = pin.getFrameJacobian(robot.model, robot.data, fid, _LWA)
+    J = pin.getFrameJacobian(robot.model, robot.data, fid, LWA)
     R = oMf.rotation
     Jv, Jw = J[:3], J[3:]
     if point_local is not None and point_local.any():

@@ -36,9 +36,6 @@ from ..terms import finite_array, finite_vector, key_error, register
 from . import _kinematics as kin
 from .base import Task
 
-_ORIGIN = np.zeros(3)
-_ORIGIN.setflags(write=False)
-
 
 def _frame_id(robot, name: str, key: str) -> int:
     try:
