@@ -4,8 +4,8 @@
 
 n = 45 variables; 4 equality levels of 12, 6, 12 and 39 rows (the sizes of the CENTAURO
 reference tick: contacts, pelvis + CoM, arms, posture); hard bounds on every x.
-Two cases: *loose* (bounds ±10 around targets of order 1: few bounds active) and
-*saturated* (bounds ±0.05: many active). Every backend solves every instance; the
+Three cases: *loose* (bounds ±10 around targets of order 1: no bound active), *bounded*
+(±0.5: some active) and *saturated* (±0.05: many active). Every backend solves every instance; the
 backends are interleaved instance by instance in one run so that machine drift hits
 them alike. Per backend and case: median and p99 solve time (µs), the worst optimality
 gap against the reference (max over levels of |f_k − f_k*| / max(1, f_k*), reference:
@@ -39,7 +39,7 @@ BACKENDS = ["default", "nullspace", "daqp", "nullspace-proxqp", "cascade-proxqp"
 
 def instance(rng, case: str):
     levels = [hqp.Level(A=rng.normal(size=(m, N)), b=rng.normal(size=m), name=f"L{k + 1}") for k, m in enumerate(SIZES)]
-    bound = 10.0 if case == "loose" else 0.05
+    bound = {"loose": 10.0, "bounded": 0.5, "saturated": 0.05}[case]
     hard = hqp.Level(C=np.eye(N), lower=-bound * np.ones(N), upper=bound * np.ones(N), name="bounds")
     return levels, hard
 
@@ -75,8 +75,8 @@ def main() -> None:
         else:
             solvers[name] = hqp.Solver(name)
     rows = []
-    for case in ("loose", "saturated"):
-        rng = np.random.default_rng(2017 if case == "loose" else 2018)
+    for case in ("loose", "bounded", "saturated"):
+        rng = np.random.default_rng({"loose": 2017, "bounded": 2019, "saturated": 2018}[case])
         rng_order = np.random.default_rng(0)
         times = {name: [] for name in [*BACKENDS, "bare DAQP"]}
         gaps = {name: 0.0 for name in BACKENDS}

@@ -259,6 +259,23 @@ def test_auto_backend_measures_its_qp_paths(robot):
     assert [backend._choose() for _ in range(PROBE_EVERY)].count("daqp") == PROBE_EVERY - 1
 
 
+def test_native_controllers_on_the_same_inputs_agree_bitwise(robot):
+    """With the hip pitches driven into their limits the native backend runs its active set: two
+    controllers built alike and fed the same q give bitwise the same q̇, and every tick solves."""
+    a = wbqp.IKController(robot, _low_stack(robot, False), backend="native")
+    b = wbqp.IKController(robot, _low_stack(robot, False), backend="native")
+    q = robot.home()
+    paths = set()
+    for _ in range(300):
+        qa, q_next = a.step(q)
+        qb, _ = b.step(q)
+        assert np.array_equal(qa, qb)
+        assert not any(s in ("failed", "not solved") for s in a.report().status.values())
+        paths.add(a.report().info["path"])
+        q = q_next
+    assert "active-set" in paths
+
+
 def test_contacts_as_hard_constraints(robot):
     pelvis = Pelvis(robot, indices=[2, 3, 4, 5], gain=10.0)
     target = robot.frame_placement("pelvis", robot.home())

@@ -21,6 +21,7 @@ N_PER_FAMILY = 200
 # instances of a family it may refuse with NoSolutionFound (never a wrong answer).
 CLAIMS = {
     "default": (1e-6, 1e-7, 0),
+    "native": (1e-6, 1e-7, 0),
     "nullspace": (1e-6, 1e-7, 0),
     "nullspace-proxqp": (1e-6, 1e-7, 0),
     "cascade-proxqp": (1e-6, 1e-7, 0),
@@ -99,6 +100,29 @@ def test_auto_takes_each_path():
     for levels, hard in ((eq, loose), (eq, tight), (mixed, tight)):
         x = reference(levels, hard, n)
         assert lexicographic_ok(hqp.solve(levels, hard).costs, [lvl.cost(x) for lvl in levels])
+
+
+def test_native_takes_each_path():
+    rng = np.random.default_rng(3)
+    n = 6
+    eq = [hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2)) for _ in range(2)]
+    loose = hqp.Level(C=np.eye(n), lower=-100 * np.ones(n), upper=100 * np.ones(n))
+    tight = hqp.Level(C=np.eye(n), lower=-1e-3 * np.ones(n), upper=1e-3 * np.ones(n))
+    mixed = eq + [hqp.Level(A=rng.normal(size=(1, n)), b=[1.0], C=rng.normal(size=(1, n)), lower=[5.0])]
+    for levels, hard, path in ((eq, loose, "least-squares"), (eq, tight, "active-set"), (mixed, tight, "active-set")):
+        sol = hqp.solve(levels, hard, backend="native")
+        assert sol.info["path"] == path
+        x = reference(levels, hard, n)
+        assert lexicographic_ok(sol.costs, [lvl.cost(x) for lvl in levels])
+
+
+def test_native_against_nullspace(references):
+    """The C++ cascade and the Python one on the same problems: the same costs, level by level."""
+    for fam in sorted(FAMILIES):
+        native, python = hqp.Solver("native"), hqp.Solver("nullspace")
+        for levels, hard, _ in references[fam][:60]:
+            a, b = native.solve(levels, hard), python.solve(levels, hard)
+            assert lexicographic_ok(a.costs, b.costs, 1e-6), (fam, a.costs, b.costs)
 
 
 @pytest.mark.parametrize("family", sorted(FAMILIES))
@@ -362,7 +386,7 @@ def _damped_reference(A, b, lam):
     return A.T @ np.linalg.solve(A @ A.T + lam**2 * np.eye(A.shape[0]), b)
 
 
-@pytest.mark.parametrize("backend", ["default", "nullspace", "cascade-proxqp"])
+@pytest.mark.parametrize("backend", ["default", "native", "nullspace", "cascade-proxqp"])
 def test_a_damped_level_is_damped_least_squares_and_leaves_its_nullspace_below(backend):
     rng = np.random.default_rng(7)
     A1, b1 = rng.normal(size=(2, 5)), 10.0 * rng.normal(size=2)
@@ -397,7 +421,7 @@ def test_daqp_refuses_a_damped_level_and_auto_does_not_route_to_it():
     assert sol.info["path"] == "nullspace"
 
 
-@pytest.mark.parametrize("backend", ["default", "cascade-proxqp"])
+@pytest.mark.parametrize("backend", ["default", "native", "cascade-proxqp"])
 def test_a_step_limit_leaves_a_short_step_exact_and_damps_a_long_one_to_the_limit(backend):
     rng = np.random.default_rng(5)
     A = rng.normal(size=(2, 5))
@@ -417,7 +441,7 @@ def test_a_step_limit_acts_on_the_whole_x_on_every_path():
     """The least-squares pass and the cascade (a QP's point for level 1) give the same damped level 2."""
     L1, L2 = hqp.Level(A=[[1.0, 0.0]], b=[0.0]), hqp.Level(A=[[0.0, 1.0]], b=[2.0], step_limit=1.0)
     hard = hqp.Level(C=[[0.0, 1.0]], lower=[0.5], upper=[np.inf], name="x2 >= 0.5")
-    for backend, options in (("nullspace", {}), ("nullspace", {"fast_path": False}), ("default", {})):
+    for backend, options in (("nullspace", {}), ("nullspace", {"fast_path": False}), ("default", {}), ("native", {})):
         np.testing.assert_allclose(hqp.Solver(backend, **options).solve([L1, L2], hard).x, [0.0, 1.0], atol=1e-8)
     for lo in (0.999999, 1.000001):  # no jump when the bound crosses the limited step
         hard = hqp.Level(C=[[0.0, 1.0]], lower=[lo], upper=[np.inf])

@@ -11,13 +11,22 @@ from wbqp import _paths
 REPO = Path(__file__).resolve().parents[1]
 
 
-def test_every_package_directory_is_listed_in_pyproject():
+def test_the_wheel_ships_the_package_and_its_data():
+    """scikit-build-core installs wbqp/ (all of its subpackages) and CMake the data folders."""
     tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from Python 3.11")
-    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
-    listed = set(config["packages"])
-    found = {".".join(p.parent.relative_to(REPO).parts) for p in (REPO / "wbqp").rglob("__init__.py")}
-    assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
-    assert config["package-dir"]["wbqp._stacks"] == "tasks" and config["package-dir"]["wbqp._robots"] == "robots"
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["scikit-build"]
+    assert config["wheel"]["packages"] == ["wbqp"]
+    cmake = (REPO / "CMakeLists.txt").read_text()
+    assert "install(DIRECTORY robots/ DESTINATION wbqp/_robots" in cmake
+    assert "install(DIRECTORY tasks/ DESTINATION wbqp/_stacks" in cmake
+
+
+def test_the_native_core_is_built():
+    from wbqp import _core
+
+    info = _core.build_info
+    assert info["build_type"] == "Release" and not info["assertions"]
+    assert info["pinocchio_headers"] == "3.8.0"  # the headers of the pin wheel it runs beside
 
 
 def test_shipped_stack_files_are_found_by_name():

@@ -53,11 +53,15 @@ class Solver:
         viol = info.pop("hard_violation", None)  # a backend that checked its x reports it
         if viol is None:
             viol = hard_violation(hard, x)
-        if viol > self.hard_tol and self.backend.name != "pinv":
+        # a backend that judged feasibility itself (on rows scaled to unit norm) has said so
+        checked_by_backend = info.pop("hard_checked", False)
+        if viol > self.hard_tol and self.backend.name != "pinv" and not checked_by_backend:
             raise InfeasibleHardConstraints(
                 f"the hard rows do not hold (max violation {viol:.3g} > hard_tol {self.hard_tol:g}) with backend {self.backend.name!r}"
             )
-        level_costs = np.array([lvl.cost(x) for lvl in levels]) if costs else np.zeros(0)
+        level_costs = info.pop("costs", None)
+        if level_costs is None:
+            level_costs = np.array([lvl.cost(x) for lvl in levels]) if costs else np.zeros(0)
         return Solution(x=np.asarray(x, dtype=float), costs=level_costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
 
 

@@ -16,13 +16,14 @@ def _factories() -> dict[str, Callable[..., Backend]]:
     from .cascade import CascadeBackend
     from .daqp_native import DaqpBackend
     from .nullspace import NullspaceBackend
+    from .native import NativeBackend
     from .pinv import PinvBackend
     from .weighted import WeightedBackend
 
     table: dict[str, Callable[..., Backend]] = {
         f"cascade-{s}": (lambda s=s, **o: CascadeBackend(s, **o)) for s in _QPSOLVERS_EXTRA
     }
-    table.update({"auto": AutoBackend, "nullspace": NullspaceBackend, "daqp": DaqpBackend, "pinv": PinvBackend, "weighted": WeightedBackend})
+    table.update({"auto": AutoBackend, "native": NativeBackend, "nullspace": NullspaceBackend, "daqp": DaqpBackend, "pinv": PinvBackend, "weighted": WeightedBackend})
     return table
 
 

@@ -1,0 +1,103 @@
+"""The native core (wbqp._core): no allocation in a steady state, determinism, warm starts, bad input."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wbqp import InvalidInput, hqp
+
+from .hqp_problems import FAMILIES, lexicographic_ok
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _eigen_include() -> Path | None:
+    for p in sys.path:
+        d = Path(p) / "cmeel.prefix" / "include" / "eigen3"
+        if (d / "Eigen" / "Core").is_file():
+            return d
+    return None
+
+
+def test_a_steady_solve_allocates_nothing(tmp_path):
+    """A test build (EIGEN_RUNTIME_NO_MALLOC, assertions on, every operator new counted) of the
+    solver runs 200 random hierarchies after the first: Eigen aborts on any heap allocation, and
+    the program fails on any other."""
+    cxx = os.environ.get("CXX") or shutil.which("g++") or shutil.which("c++")
+    eigen = _eigen_include()
+    assert cxx, "no C++ compiler: the native core could not have been built either"
+    assert eigen, "Eigen's headers (cmeel-eigen, in the test extra) are not installed"
+    exe = tmp_path / "no_malloc"
+    src = REPO / "wbqp" / "cpp"
+    subprocess.run([cxx, "-O1", "-std=c++17", "-DEIGEN_RUNTIME_NO_MALLOC", f"-I{src}", "-isystem", str(eigen),
+                    str(REPO / "tests" / "native" / "no_malloc.cpp"), str(src / "hqp.cpp"), "-o", str(exe)],
+                   check=True, capture_output=True, text=True)
+    out = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "allocations 0" in out.stdout and "with the active set" in out.stdout
+
+
+def _cases(family, count):
+    rng = np.random.default_rng(zlib.crc32(family.encode()) + 99)
+    return [FAMILIES[family](rng) for _ in range(count)]
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_the_same_inputs_give_bitwise_the_same_x(family):
+    """Two solvers fed the same sequence of hierarchies (each warm-started from its last) agree bit
+    for bit, and so does a cold solver on each one's first."""
+    a, b = hqp.Solver("native"), hqp.Solver("native")
+    cases = _cases(family, 40)
+    assert np.array_equal(hqp.Solver("native").solve(*cases[0]).x, hqp.Solver("native").solve(*cases[0]).x)
+    for levels, hard in cases:
+        assert np.array_equal(a.solve(levels, hard).x, b.solve(levels, hard).x)
+
+
+def test_warm_starts_give_the_cold_answers_on_a_drifting_hierarchy():
+    """A controller's hierarchies change slowly: the kept active sets give the answers of cold solves."""
+    rng = np.random.default_rng(11)
+    levels, hard = FAMILIES["saturated_bounds"](rng)
+    warm = hqp.Solver("native")
+    iterations = []
+    for step in range(60):
+        moved = [hqp.Level(A=lvl.A, b=lvl.b + 0.01 * step, C=lvl.C, lower=lvl.lower, upper=lvl.upper) for lvl in levels]
+        w = warm.solve(moved, hard)
+        cold = hqp.Solver("native").solve(moved, hard)
+        assert lexicographic_ok(w.costs, cold.costs, 1e-9)
+        np.testing.assert_allclose(w.x, cold.x, atol=1e-9)
+        iterations.append((w.info["iterations"], cold.info["iterations"]))
+    assert sum(w for w, _ in iterations[1:]) <= sum(c for _, c in iterations[1:])
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_non_finite_input_is_refused_before_the_core(bad):
+    A = np.eye(3)
+    A[1, 2] = bad
+    with pytest.raises(InvalidInput, match="non-finite"):
+        hqp.solve([hqp.Level(A=A, b=np.ones(3))], backend="native")
+    with pytest.raises(InvalidInput, match="NaN|non-finite"):
+        hqp.solve([hqp.Level(A=np.eye(3), b=np.ones(3))],
+                  hqp.Level(C=np.eye(3), lower=[np.nan, 0, 0], upper=np.ones(3)), backend="native")
+
+
+def test_unknown_option_names_the_valid_ones():
+    with pytest.raises(InvalidInput, match="valid: .*rank_tol"):
+        hqp.Solver("native", rank_tolerance=1e-6)
+
+
+def test_infeasible_hard_rows_and_a_scaled_feasible_pair():
+    with pytest.raises(hqp.InfeasibleHardConstraints):
+        hqp.solve([hqp.Level(A=[[1.0]], b=[0.0])],
+                  hqp.Level(C=[[1.0], [1.0]], lower=[1.0, -np.inf], upper=[np.inf, 0.0]), backend="native")
+    # the same row scaled by 1e8 and 1e-8, feasible at x = 1: tolerances follow the row scale
+    hard = hqp.Level(C=[[1e8], [1e-8]], lower=[1e8, -np.inf], upper=[np.inf, 1e-8])
+    sol = hqp.solve([hqp.Level(A=[[1.0]], b=[0.0])], hard, backend="native")
+    assert sol.x[0] == pytest.approx(1.0, abs=1e-12)

@@ -1,0 +1,959 @@
+// wbqp native core: the strict-priority hierarchy solver. See hqp.hpp for the problem and
+// the method, docs/hqp.md for the argument.
+#include "hqp.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Householder>
+#include <algorithm>
+#include <cmath>
+#ifdef WBQP_TRACE
+#include <cstdio>
+#define TRACE(...) std::fprintf(stderr, __VA_ARGS__)
+#else
+#define TRACE(...)
+#endif
+
+namespace wbqp {
+
+namespace {
+constexpr double kSqrtEps = 1.4901161193847656e-08;
+
+inline bool holds(double gx, double lo, double hi, double tol) {
+  return gx >= lo - tol * (1.0 + std::abs(lo)) && gx <= hi + tol * (1.0 + std::abs(hi));
+}
+inline void grow(MatrixXd& m, Index rows, Index cols) {
+  if (m.rows() < rows || m.cols() < cols) m.resize(std::max(rows, m.rows()), std::max(cols, m.cols()));
+}
+inline void grow(VectorXd& v, Index size) {
+  if (v.size() < size) v.resize(size);
+}
+}  // namespace
+
+// ------------------------------------------------------------------ PivotedQR
+void PivotedQR::reserve(Index max_rows, Index max_cols) {
+  grow(a, max_rows, max_cols);
+  grow(tau, max_cols);
+  grow(norms, max_cols);
+  grow(norms0, max_cols);
+  grow(work, std::max(max_rows, max_cols) + 1);
+  if (perm.size() < max_cols) perm.resize(max_cols);
+}
+
+void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot) {
+  rows = m.rows();
+  cols = m.cols();
+  a.topLeftCorner(rows, cols) = m;
+  auto A = a.topLeftCorner(rows, cols);
+  const Index kmax = std::min(rows, cols);
+  for (Index j = 0; j < cols; ++j) {
+    perm[j] = j;
+    norms[j] = norms0[j] = A.col(j).norm();
+  }
+  rank = 0;
+  double r00 = 0.0;
+  for (Index j = 0; j < kmax; ++j) {
+    Index p = j;
+    if (pivot) {
+      for (Index c = j + 1; c < cols; ++c)
+        if (norms[c] > norms[p]) p = c;
+    }
+    const double cn = A.col(p).tail(rows - j).norm();
+    if (j == 0) r00 = cn;
+    if (!(cn > rank_tol * r00) || cn == 0.0) break;
+    if (p != j) {
+      A.col(j).swap(A.col(p));
+      std::swap(perm[j], perm[p]);
+      std::swap(norms[j], norms[p]);
+      std::swap(norms0[j], norms0[p]);
+    }
+    double beta;
+    A.col(j).tail(rows - j).makeHouseholderInPlace(tau[j], beta);
+    A(j, j) = beta;
+    if (j + 1 < cols)
+      A.bottomRightCorner(rows - j, cols - j - 1)
+          .applyHouseholderOnTheLeft(A.col(j).tail(rows - j - 1), tau[j], work.data());
+    rank = j + 1;
+    if (pivot) {  // LAPACK's norm downdate, recomputed where cancellation would spoil it
+      for (Index c = j + 1; c < cols; ++c) {
+        if (norms[c] == 0.0) continue;
+        double t = std::abs(A(j, c)) / norms[c];
+        t = std::max(0.0, (1.0 + t) * (1.0 - t));
+        const double ratio = norms[c] / norms0[c];
+        if (t * ratio * ratio <= kSqrtEps) {
+          norms[c] = norms0[c] = A.col(c).tail(rows - j - 1).norm();
+        } else {
+          norms[c] *= std::sqrt(t);
+        }
+      }
+    }
+  }
+}
+
+void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol) {
+  // the transpose copied first, so that compute() sees a plain block
+  grow(a, m.cols(), m.rows());
+  rows = m.cols();
+  cols = m.rows();
+  a.topLeftCorner(rows, cols) = m.transpose();
+  compute(a.topLeftCorner(rows, cols), rank_tol, true);
+}
+
+void PivotedQR::apply_qt(Eigen::Ref<MatrixXd> v) const {
+  for (Index j = 0; j < rank; ++j)
+    v.bottomRows(rows - j).applyHouseholderOnTheLeft(a.col(j).segment(j + 1, rows - j - 1), tau[j],
+                                                     const_cast<double*>(work.data()));
+}
+
+void PivotedQR::apply_q(Eigen::Ref<MatrixXd> v) const {
+  for (Index j = rank - 1; j >= 0; --j)
+    v.bottomRows(rows - j).applyHouseholderOnTheLeft(a.col(j).segment(j + 1, rows - j - 1), tau[j],
+                                                     const_cast<double*>(work.data()));
+}
+
+void PivotedQR::apply_q_right(Eigen::Ref<MatrixXd> z) const {
+  for (Index j = 0; j < rank; ++j)
+    z.rightCols(rows - j).applyHouseholderOnTheRight(a.col(j).segment(j + 1, rows - j - 1), tau[j],
+                                                     const_cast<double*>(work.data()));
+}
+
+// ------------------------------------------------------------------ LeastSquares
+void LeastSquares::reserve(Index max_rows, Index max_cols) {
+  const Index big = std::max(max_rows, max_cols);
+  qr.reserve(big, big);
+  qr2.reserve(big, big);
+  grow(rhs, big);
+  grow(u, big);
+  grow(tmp, big);
+  grow(gram, big, big);
+  grow(gram_rhs, big);
+  grow(w, big);
+}
+
+void LeastSquares::factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol) {
+  qr.compute_transpose(B, rank_tol);
+}
+
+void LeastSquares::solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out) {
+  const Index k = qr.rank, m = qr.cols;
+  if (k == 0) return;
+  for (Index j = 0; j < m; ++j) rhs[j] = c[qr.perm[j]];
+  if (k == m) {  // independent rows: R₁₁ᵀ u = Pᵀc
+    u_out.head(k) = rhs.head(k);
+    qr.a.topLeftCorner(k, k).triangularView<Eigen::Upper>().transpose().solveInPlace(u_out.head(k));
+    return;
+  }
+  // dependent rows: min ‖R[:k]ᵀ u − Pᵀc‖ with R[:k]ᵀ (m × k) of full column rank
+  gram.topLeftCorner(k, m) = qr.a.topLeftCorner(k, m).triangularView<Eigen::Upper>();
+  qr2.compute_transpose(gram.topLeftCorner(k, m), 0.0);
+  tmp.head(m) = rhs.head(m);
+  qr2.apply_qt(tmp.head(m));
+  for (Index j = 0; j < k; ++j) w[j] = tmp[j];
+  qr2.a.topLeftCorner(k, k).triangularView<Eigen::Upper>().solveInPlace(w.head(k));
+  for (Index j = 0; j < k; ++j) u_out[qr2.perm[j]] = w[j];
+}
+
+double LeastSquares::solve_damped(const Eigen::Ref<const VectorXd>& c_perm, double lam, double radius,
+                                  Eigen::Ref<VectorXd> u_out) {
+  const Index k = qr.rank, m = qr.cols;
+  // Rt = R[:k, :] (k × m), copied dense; normal equations (Rt Rtᵀ + α I) u = Rt c
+  MatrixXd& L = qr2.a;  // scratch (qr2 is free here): Rt, then the Cholesky factor
+  L.topLeftCorner(k, m) = qr.a.topLeftCorner(k, m).triangularView<Eigen::Upper>();
+  gram_rhs.head(k).noalias() = L.topLeftCorner(k, m) * c_perm.head(m);
+  MatrixXd& G = gram;
+  G.topLeftCorner(k, k).noalias() = L.topLeftCorner(k, m) * L.topLeftCorner(k, m).transpose();
+  for (Index i = 0; i < k; ++i) w[i] = G(i, i);
+  double alpha = lam * lam;
+  const double dmax = k ? w.head(k).maxCoeff() : 1.0;
+  for (int it = 0; it < 30; ++it) {
+    L.topLeftCorner(k, k) = G.topLeftCorner(k, k);
+    for (Index i = 0; i < k; ++i) L(i, i) = w[i] + alpha;
+    Eigen::Ref<MatrixXd> Lk(L.topLeftCorner(k, k));
+    Eigen::LLT<Eigen::Ref<MatrixXd>> llt(Lk);
+    if (llt.info() != Eigen::Success) {
+      alpha = std::max(alpha * 10.0, 1e-12 * std::max(dmax, 1.0));
+      continue;
+    }
+    u_out.head(k) = gram_rhs.head(k);
+    llt.solveInPlace(u_out.head(k));
+    const double nu = u_out.head(k).norm();
+    if (nu <= radius * (1.0 + 1e-6)) return std::sqrt(alpha);
+    tmp.head(k) = u_out.head(k);
+    llt.matrixL().solveInPlace(tmp.head(k));
+    alpha += (nu * nu / tmp.head(k).squaredNorm()) * (nu - radius) / radius;
+  }
+  return std::sqrt(alpha);
+}
+
+void LeastSquares::expand(const Eigen::Ref<const VectorXd>& uk, Eigen::Ref<VectorXd> z) {
+  const Index k = qr.rank;
+  z.head(k) = uk.head(k);
+  z.tail(qr.rows - k).setZero();
+  qr.apply_q(z);
+}
+
+// ------------------------------------------------------------------ HierarchySolver
+void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<LevelView>& levels) {
+  Index rows = hard.m_in, eq = 0, lvl_in = 0, lvl_eq = 0;
+  for (const auto& l : levels) {
+    rows += l.m_in;
+    eq += l.m_eq;
+    lvl_in = std::max(lvl_in, l.m_in);
+    lvl_eq = std::max(lvl_eq, l.m_eq);
+  }
+  lvl_in = std::max(lvl_in, hard.m_in);  // phase 1 treats the hard rows as a level's own rows
+  if (n <= cap_n_ && rows <= cap_rows_ && eq <= cap_eq_ && lvl_in <= cap_lvl_in_ && hard.m_eq <= cap_hard_eq_ &&
+      level_row0_.capacity() >= levels.size() + 1 && warm_.size() >= levels.size() + 2)
+    return;
+  cap_n_ = std::max(n, cap_n_);
+  cap_rows_ = std::max(rows, cap_rows_);
+  cap_eq_ = std::max(eq, cap_eq_);
+  cap_lvl_in_ = std::max(lvl_in, cap_lvl_in_);
+  cap_hard_eq_ = std::max(hard.m_eq, cap_hard_eq_);
+  const Index N = cap_n_, R = cap_n_ + cap_lvl_in_;
+  const Index me = std::max<Index>(std::max(lvl_eq, cap_hard_eq_), 1);
+  const Index nk = std::max(me, N) + cap_lvl_in_ + N;
+  const Index nc = cap_rows_ + 1;
+  grow(G_, cap_rows_ + 1, N);
+  rows_.reserve(cap_rows_ + 1);
+  grow(Aeq_, cap_eq_ + 1, N);
+  grow(beq_, cap_eq_ + 1);
+  grow(Ah_, cap_hard_eq_ + 1, N);
+  grow(bh_, cap_hard_eq_ + 1);
+  grow(ah_norm_, cap_hard_eq_ + 1);
+  grow(x0_, N);
+  grow(xtry_, N);
+  grow(zx_, std::max(N, nc));
+  grow(Z_, N, N);
+  grow(Zalt_, N, N);
+  grow(Zalt2_, N, N);
+  grow(M_, std::max(me, N) + cap_lvl_in_, N);
+  grow(c_, std::max(me, N) + cap_lvl_in_);
+  grow(z_, N);
+  grow(u_, std::max(me, N) + 1);
+  grow(off_, std::max(me, N) + 1);
+  ls_.reserve(std::max(me, N) + 1, N + 1);
+  fqr_.reserve(N + 1, std::max(me, N) + cap_lvl_in_ + 1);
+  grow(F_, std::max(me, N) + cap_lvl_in_ + 1, N + 1);
+  grow(K_, nk, R);
+  grow(d_, nk);
+  grow(Gq_, nc, R);
+  grow(loq_, nc);
+  grow(hiq_, nc);
+  grow(w_, R);
+  grow(p_, R);
+  grow(grad_, R);
+  grow(gq_w_, nc);
+  grow(gq_p_, nc);
+  grow(target_, R + 1);
+  grow(nu_, R + 1);
+  grow(corr_, R);
+  cand_.reserve(nc);
+  in_w_.reserve(nc);
+  skipped_.reserve(nc);
+  work_.reserve(R + 1);
+  tmp_work_.reserve(R + 1);
+  wqr_.reserve(R, R);
+  grow(wqr_.work, nk + 1);  // the reflectors are applied to K from the right
+  grow(T_, R, R);
+  grow(N_, R, R);
+  grow(KN_, nk, R);
+  grow(res_, nk);
+  grow(v_, std::max(nk, R));
+  eq_ls_.reserve(std::max(nk, R), R);
+  level_row0_.reserve(levels.size() + 1);
+  level_rows_.reserve(levels.size() + 1);
+  level_eq0_.reserve(levels.size() + 1);
+  level_eqn_.reserve(levels.size() + 1);
+  damping_.reserve(levels.size() + 1);
+  step_limit_.reserve(levels.size() + 1);
+  lookup_.reserve(cap_rows_ + 1);
+  own_.reserve(cap_rows_ + 1);
+  grow(gx_, cap_rows_ + 1);
+  grow(tmp_, std::max(R, nk) + 1);
+  if (warm_.size() < levels.size() + 2) warm_.resize(levels.size() + 2);
+  for (auto& w : warm_) w.reserve(R + 1);
+  cap_levels_ = std::max<Index>(cap_levels_, static_cast<Index>(levels.size()));
+  prev_work_.reserve(R + 1);
+}
+
+void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<LevelView>& levels) {
+  n_ = n;
+  n_rows_ = 0;
+  rows_.clear();
+  hard_zero_infeasible_ = false;
+  auto add_rows = [&](const double* C, const double* lo, const double* hi, Index m, const double* w, int owner) {
+    for (Index i = 0; i < m; ++i) {
+      Eigen::Map<const VectorXd> g(C + i * n, n);
+      const double nrm = g.norm();
+      const double weight = w ? w[i] : 1.0;
+      Row row{lo ? lo[i] : -kInf, hi ? hi[i] : kInf, nrm, weight, owner, 0, -1, 1.0};
+      Index nonzero = 0, at = -1;
+      for (Index j = 0; j < n; ++j)
+        if (g[j] != 0.0) {
+          ++nonzero;
+          at = j;
+        }
+      if (nonzero == 1) {
+        row.unit = at;
+        row.sign = g[at] > 0.0 ? 1.0 : -1.0;
+      }
+      if (owner >= 0 && !(weight > 0.0)) row.state = 2;  // a weightless row costs nothing and binds nothing
+      if (nrm > 0.0) {
+        G_.row(n_rows_) = g.transpose() / nrm;
+        row.lo /= nrm;
+        row.hi /= nrm;
+        row.weight = weight * nrm;
+      } else {
+        G_.row(n_rows_).head(n).setZero();
+        const bool ok = row.lo <= 0.0 && row.hi >= 0.0;
+        if (owner < 0 && !ok) hard_zero_infeasible_ = true;
+        row.state = 2;  // a zero row binds no x
+      }
+      rows_.push_back(row);
+      ++n_rows_;
+    }
+  };
+  add_rows(hard.C, hard.lower, hard.upper, hard.m_in, nullptr, -1);
+  level_row0_.clear();
+  level_rows_.clear();
+  level_eq0_.clear();
+  level_eqn_.clear();
+  damping_.clear();
+  step_limit_.clear();
+  Index eq = 0;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const LevelView& l = levels[k];
+    level_row0_.push_back(n_rows_);
+    level_rows_.push_back(l.m_in);
+    add_rows(l.C, l.lower, l.upper, l.m_in, l.weights ? l.weights + l.m_eq : nullptr, static_cast<int>(k));
+    level_eq0_.push_back(eq);
+    level_eqn_.push_back(l.m_eq);
+    for (Index i = 0; i < l.m_eq; ++i, ++eq) {
+      const double w = l.weights ? l.weights[i] : 1.0;
+      Aeq_.row(eq).head(n) = w * Eigen::Map<const VectorXd>(l.A + i * n, n).transpose();
+      beq_[eq] = w * l.b[i];
+    }
+    damping_.push_back(l.damping);
+    step_limit_.push_back(l.step_limit);
+  }
+  n_hard_eq_ = 0;
+  for (Index i = 0; i < hard.m_eq; ++i) {
+    Eigen::Map<const VectorXd> a(hard.A + i * n, n);
+    const double nrm = a.norm();
+    if (nrm > 0.0) {
+      Ah_.row(n_hard_eq_).head(n) = a.transpose() / nrm;
+      bh_[n_hard_eq_] = hard.b[i] / nrm;
+      ah_norm_[n_hard_eq_] = nrm;
+      ++n_hard_eq_;
+    } else if (std::abs(hard.b[i]) > s_.hard_tol) {
+      hard_zero_infeasible_ = true;
+    }
+  }
+  raw_hard_ = hard;
+}
+
+bool HierarchySolver::feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state) {
+  gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n_) * x;
+  for (Index i = 0; i < n_rows_; ++i) {
+    const Row& row = rows_[i];
+    if (row.state != state || (owner != kAnyOwner && row.owner != owner)) continue;
+    if (!holds(gx_[i], row.lo, row.hi, s_.feas_tol)) return false;
+  }
+  return true;
+}
+
+void HierarchySolver::shrink_basis(const PivotedQR& qr) {
+  // Z ← Z·Q[:, rank:], Q the reflectors of a factorisation of the frozen rows' transpose:
+  // by forming Q[:, rank:] (then one product), or by applying the reflectors to Z from the
+  // right, whichever costs fewer flops
+  const Index k = qr.rank, n = n_, nf = r_ - k;
+  if (k == 0) return;
+  const bool form = z_identity_ || (k * nf + n * nf) < n * k;
+  if (form) {
+    auto Q2 = (z_identity_ ? Z_ : Zalt_).topLeftCorner(r_, nf);
+    Q2.setZero();
+    Q2.bottomRows(nf).setIdentity();
+    qr.apply_q(Q2);
+    if (!z_identity_) {
+      Zalt2_.topLeftCorner(n, nf).noalias() = Z_.topLeftCorner(n, r_) * Q2;
+      Z_.swap(Zalt2_);
+    }
+    z_identity_ = false;
+  } else {
+    qr.apply_q_right(Z_.topLeftCorner(n, r_));
+    for (Index j = 0; j < nf; ++j) Z_.col(j).head(n) = Z_.col(k + j).head(n);
+  }
+  r_ = nf;
+}
+
+void HierarchySolver::to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> out) const {
+  if (z_identity_)
+    out = rows;
+  else
+    out.noalias() = rows * Z_.topLeftCorner(n_, r_);
+}
+
+void HierarchySolver::add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const {
+  if (z_identity_)
+    x += y;
+  else
+    x.noalias() += Z_.topLeftCorner(n_, r_) * y;
+}
+
+double HierarchySolver::level_cost(int k, const Eigen::Ref<const VectorXd>& x) {
+  double f = 0.0;
+  const Index e0 = level_eq0_[k], me = level_eqn_[k];
+  if (me) {
+    res_.head(me) = -beq_.segment(e0, me);
+    res_.head(me).noalias() += Aeq_.block(e0, 0, me, n_) * x;
+    f += 0.5 * res_.head(me).squaredNorm();
+  }
+  const Index r0 = level_row0_[k], mi = level_rows_[k];
+  for (Index i = r0; i < r0 + mi; ++i) {
+    const Row& row = rows_[i];
+    if (!(row.weight > 0.0)) continue;
+    const double gx = row.norm > 0.0 ? G_.row(i).head(n_).dot(x) : 0.0;  // a zero row keeps its raw bounds
+    const double wv = row.weight * (std::max(0.0, row.lo - gx) + std::max(0.0, gx - row.hi));
+    f += 0.5 * wv * wv;
+  }
+  return f;
+}
+
+double HierarchySolver::hard_violation(const Eigen::Ref<const VectorXd>& x) const {
+  const Index n = n_;
+  double v = 0.0;
+  for (Index i = 0; i < raw_hard_.m_eq; ++i)
+    v = std::max(v, std::abs(Eigen::Map<const VectorXd>(raw_hard_.A + i * n, n).dot(x) - raw_hard_.b[i]));
+  for (Index i = 0; i < raw_hard_.m_in; ++i) {
+    const double cx = Eigen::Map<const VectorXd>(raw_hard_.C + i * n, n).dot(x);
+    if (raw_hard_.lower) v = std::max(v, raw_hard_.lower[i] - cx);
+    if (raw_hard_.upper) v = std::max(v, cx - raw_hard_.upper[i]);
+  }
+  return v;
+}
+
+void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out) {
+  reserve(n, hard, levels);
+  load(n, hard, levels);
+  const int p = static_cast<int>(levels.size());
+  out.code = kOk;
+  out.failed_level = 0;
+  out.iterations = 0;
+  out.qp_levels = 0;
+  out.minimum_norm = true;
+  out.message.clear();
+  out.x.resize(n);
+  out.costs.resize(p);
+  auto x0 = x0_.head(n);
+  x0.setZero();
+  r_ = n;
+  z_identity_ = true;
+  prev_work_.clear();
+
+  auto infeasible = [&](const char* why) {
+    out.code = kInfeasibleHard;
+    out.message = why;
+    out.x.setZero();
+    out.costs.setZero();
+    out.hard_violation = hard_violation(out.x);
+  };
+  if (hard_zero_infeasible_) return infeasible("a hard row with zero coefficients excludes its right-hand side");
+
+  // 1. hard equalities: x₀ their minimum-norm solution, Z their nullspace
+  if (n_hard_eq_) {
+    ls_.factor(Ah_.topLeftCorner(n_hard_eq_, n), s_.rank_tol);
+    if (ls_.qr.rank) {
+      ls_.solve_row_space(bh_.head(n_hard_eq_), u_.head(ls_.qr.rank));
+      ls_.expand(u_.head(ls_.qr.rank), x0);
+    }
+    for (Index i = 0; i < n_hard_eq_; ++i) {
+      const double res = std::abs(Ah_.row(i).head(n).dot(x0) - bh_[i]);
+      if (res > s_.hard_tol * (1.0 + std::abs(bh_[i])) * 100.0)
+        return infeasible("the hard equality rows are inconsistent");
+    }
+    shrink_basis(ls_.qr);
+  }
+
+  // 2. the hard inequalities form the set 𝓘; if x₀ breaks them, phase 1 minimises their violation
+  for (Index i = 0; i < hard.m_in; ++i)
+    if (rows_[i].state == 0) rows_[i].state = 1;
+  if (hard.m_in && !feasible_rows(x0, kAnyOwner, 1)) {
+    for (Index i = 0; i < hard.m_in; ++i)
+      if (rows_[i].state == 1) rows_[i].state = 0;
+    if (!level_qp(-1, 0, 0.0, 0, out)) return infeasible("the search for a point of the hard rows did not converge");
+    add_free_step(w_.head(r_), x0);
+    gx_.head(hard.m_in).noalias() = G_.topLeftCorner(hard.m_in, n) * x0;
+    for (Index i = 0; i < hard.m_in; ++i) {
+      Row& row = rows_[i];
+      if (row.state != 0) continue;
+      if (!holds(gx_[i], row.lo, row.hi, s_.hard_tol)) return infeasible("the hard rows admit no solution");
+      row.state = 1;
+    }
+  }
+
+  // 3. the levels
+  bool any_qp = false;
+  Index prefix_done = 0;
+  {
+    // the first undamped equality-only levels that fit in the free coordinates, as one block:
+    // independent rows are all met exactly, whatever their order
+    Index rows = 0, k = 0;
+    double radius = kInf;
+    while (k < p && level_rows_[k] == 0 && damping_[k] == 0.0 && rows + level_eqn_[k] <= r_) {
+      rows += level_eqn_[k];
+      radius = std::min(radius, step_limit_[k]);
+      ++k;
+    }
+    if (k > 1 && rows > 0) {
+      const Index e0 = level_eq0_[0];
+      to_free(Aeq_.block(e0, 0, rows, n), M_.topLeftCorner(rows, r_));
+      c_.head(rows) = beq_.segment(e0, rows);
+      c_.head(rows).noalias() -= Aeq_.block(e0, 0, rows, n) * x0;
+      ls_.factor(M_.topLeftCorner(rows, r_), s_.rank_tol);
+      if (ls_.qr.rank == rows) {
+        ls_.solve_row_space(c_.head(rows), u_.head(rows));
+        if (u_.head(rows).squaredNorm() <= radius * radius) {
+          ls_.expand(u_.head(rows), z_.head(r_));
+          xtry_.head(n) = x0;
+          add_free_step(z_.head(r_), xtry_.head(n));
+          if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
+            x0 = xtry_.head(n);
+            shrink_basis(ls_.qr);
+            prefix_done = k;
+          }
+        }
+      }
+    }
+  }
+  for (int k = 0; k < p; ++k) {
+    if (k < prefix_done) continue;
+    const Index r0 = level_row0_[k], mi_all = level_rows_[k];
+    Index mi = 0;
+    for (Index i = r0; i < r0 + mi_all; ++i) mi += rows_[i].state == 0;
+    const Index me = level_eqn_[k];
+    if (r_ == 0 || (me == 0 && mi == 0)) continue;  // nothing this level can still change
+    const Index e0 = level_eq0_[k];
+    Index k_rank = 0;
+    double lam = damping_[k];
+    z_.head(r_).setZero();
+    if (me) {
+      to_free(Aeq_.block(e0, 0, me, n), M_.topLeftCorner(me, r_));
+      c_.head(me) = beq_.segment(e0, me);
+      c_.head(me).noalias() -= Aeq_.block(e0, 0, me, n) * x0;
+      ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol);
+      k_rank = ls_.qr.rank;
+      if (k_rank) {
+        ls_.solve_row_space(c_.head(me), u_.head(k_rank));
+        if (damping_[k] > 0.0 || step_limit_[k] < kInf) {
+          // damping and limit act on the level's component of the whole x (x₀'s included)
+          if (z_identity_)
+            zx_.head(r_) = x0;
+          else
+            zx_.head(r_).noalias() = Z_.topLeftCorner(n, r_).transpose() * x0;
+          ls_.qr.apply_qt(zx_.head(r_));
+          off_.head(k_rank) = zx_.head(k_rank);
+          const double radius = step_limit_[k];
+          if (damping_[k] > 0.0 || (off_.head(k_rank) + u_.head(k_rank)).squaredNorm() > radius * radius) {
+            // Pᵀc + R[:k]ᵀ s: the right-hand side for u_total = s + u
+            for (Index j = 0; j < me; ++j) v_[j] = c_[ls_.qr.perm[j]];
+            v_.head(me).noalias() +=
+                ls_.qr.a.topLeftCorner(k_rank, me).triangularView<Eigen::Upper>().transpose() * off_.head(k_rank);
+            lam = ls_.solve_damped(v_.head(me), damping_[k], radius, u_.head(k_rank));
+            u_.head(k_rank) -= off_.head(k_rank);
+          }
+        }
+        ls_.expand(u_.head(k_rank), z_.head(r_));
+      }
+    }
+    xtry_.head(n) = x0;
+    add_free_step(z_.head(r_), xtry_.head(n));
+    if (feasible_rows(xtry_.head(n), kAnyOwner, 1) && feasible_rows(xtry_.head(n), k, 0)) {
+      // the least-squares point keeps 𝓘 and meets the level's inequalities: it is the optimum
+      x0 = xtry_.head(n);
+      for (Index i = r0; i < r0 + mi_all; ++i)
+        if (rows_[i].state == 0) rows_[i].state = 1;
+      if (k_rank) shrink_basis(ls_.qr);
+      continue;
+    }
+    any_qp = true;
+    if (!level_qp(k, me, lam, k_rank, out)) {
+      out.code = kLevelFailed;
+      out.failed_level = k + 1;
+      out.partial = x0;
+      out.message = "the active-set iterations did not converge";
+      out.x = x0;
+      for (int j = 0; j < p; ++j) out.costs[j] = level_cost(j, out.x);
+      out.hard_violation = hard_violation(out.x);
+      return;
+    }
+    add_free_step(w_.head(r_), x0);
+    // freeze: the equality residual, and the rows violated at the optimum keep their value
+    Index nf = 0;
+    if (me) {
+      F_.topLeftCorner(me, r_) = M_.topLeftCorner(me, r_);
+      nf = me;
+    }
+    Index violated = 0;
+    if (mi) gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n) * x0;
+    for (Index i = r0; i < r0 + mi_all; ++i) {
+      Row& row = rows_[i];
+      if (row.state != 0) continue;
+      const double gx = gx_[i];
+      if (holds(gx, row.lo, row.hi, s_.violated_tol)) {
+        row.state = 1;
+      } else {
+        row.state = 2;
+        to_free(G_.block(i, 0, 1, n), F_.block(nf, 0, 1, r_));
+        ++nf;
+        ++violated;
+      }
+    }
+    if (violated == 0 && me) {
+      // ls_ still holds the factorisation of M (the QP used its own workspaces)
+      if (k_rank) shrink_basis(ls_.qr);
+    } else if (nf) {
+      fqr_.compute_transpose(F_.topLeftCorner(nf, r_), s_.rank_tol);
+      shrink_basis(fqr_);
+    }
+  }
+
+  // 4. the minimum-norm x of the last optimal set
+  if (r_ > 0) {
+    if (z_identity_) {
+      xtry_.head(n).setZero();
+    } else {
+      zx_.head(r_).noalias() = Z_.topLeftCorner(n, r_).transpose() * x0;
+      xtry_.head(n) = x0;
+      xtry_.head(n).noalias() -= Z_.topLeftCorner(n, r_) * zx_.head(r_);
+    }
+    if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
+      x0 = xtry_.head(n);
+    } else {
+      any_qp = true;
+      if (level_qp(p, 0, 0.0, 0, out)) {
+        add_free_step(w_.head(r_), x0);
+      } else {
+        out.minimum_norm = false;  // x₀ is optimal for every level; only the regularisation is missing
+      }
+    }
+  }
+  out.x = x0;
+  for (int j = 0; j < p; ++j) out.costs[j] = level_cost(j, out.x);
+  out.hard_violation = hard_violation(out.x);
+  out.least_squares = !any_qp;
+}
+
+// ------------------------------------------------------------------ the level QP
+//
+// Variables w = [y; s] (r free coordinates, m slacks of the level's own inequality rows).
+// min ½‖K w − d‖² s.t. the rows of 𝓘 (in y) and l ≤ C(x₀ + Z y) − s ≤ u. A primal
+// active-set method: w = 0 with s the current violations is feasible (x₀ keeps 𝓘). Each
+// iteration solves the equality-constrained problem on the working set W in the nullspace
+// of its rows (the minimum-norm step), steps to it or to the first row it would break
+// (which joins W), and at a minimiser drops the row whose multiplier has the wrong sign.
+// The objective is only semi-definite; the least-squares step of a working set is still
+// well defined and the objective falls strictly on every non-degenerate step.
+bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Result& out) {
+  ++out.qp_levels;
+  const Index r = r_, n = n_;
+  const bool final_step = level == static_cast<int>(level_eqn_.size());
+  const int owner = final_step ? kNoOwner : level;
+  // own rows
+  own_.clear();
+  for (Index i = 0; i < n_rows_; ++i)
+    if (rows_[i].owner == owner && rows_[i].state == 0) own_.push_back(static_cast<int>(i));
+  const Index m = static_cast<Index>(own_.size());
+  const Index nvar = r + m;
+  // the objective rows
+  Index nk = 0;
+  if (final_step) {
+    K_.topLeftCorner(r, nvar).setIdentity();
+    if (z_identity_)
+      d_.head(r) = -x0_.head(n);
+    else
+      d_.head(r).noalias() = Z_.topLeftCorner(n, r).transpose() * x0_.head(n);
+      d_.head(r) = -d_.head(r);
+    nk = r;
+  } else {
+    if (me) {
+      K_.topLeftCorner(me, r) = M_.topLeftCorner(me, r);
+      K_.block(0, r, me, m).setZero();
+      d_.head(me) = c_.head(me);
+      nk = me;
+    }
+    if (m) {
+      K_.block(nk, 0, m, r).setZero();
+      K_.block(nk, r, m, m).setZero();
+      for (Index j = 0; j < m; ++j) K_(nk + j, r + j) = rows_[own_[j]].weight;
+      d_.segment(nk, m).setZero();
+      nk += m;
+    }
+    if (lam > 0.0 && k_rank) {
+      // ½λ²‖s + Q₁ᵀy‖²: the damping on the level's row space (Q₁ from ls_), at the λ its step limit chose
+      N_.topLeftCorner(r, k_rank).setZero();
+      N_.topLeftCorner(k_rank, k_rank).setIdentity();
+      ls_.qr.apply_q(N_.topLeftCorner(r, k_rank));
+      K_.block(nk, 0, k_rank, r) = lam * N_.topLeftCorner(r, k_rank).transpose();
+      K_.block(nk, r, k_rank, m).setZero();
+      d_.segment(nk, k_rank) = -lam * off_.head(k_rank);
+      nk += k_rank;
+    }
+  }
+  // the candidate rows: 𝓘, then the level's own rows
+  Index nc = 0;
+  cand_.clear();
+  lookup_.assign(n_rows_, -1);
+  gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n) * x0_.head(n);
+  auto add_candidate = [&](Index i) {
+    const Row& row = rows_[i];
+    if (row.unit >= 0) {  // a bound on one variable: its row of Z
+      if (z_identity_) {
+        Gq_.block(nc, 0, 1, r).setZero();
+        Gq_(nc, row.unit) = row.sign;
+      } else {
+        Gq_.block(nc, 0, 1, r) = row.sign * Z_.block(row.unit, 0, 1, r);
+      }
+    } else {
+      to_free(G_.block(i, 0, 1, n), Gq_.block(nc, 0, 1, r));
+    }
+    Gq_.block(nc, r, 1, m).setZero();
+    loq_[nc] = rows_[i].lo - gx_[i];
+    hiq_[nc] = rows_[i].hi - gx_[i];
+    lookup_[i] = static_cast<int>(nc);
+    cand_.push_back(static_cast<int>(i));
+    ++nc;
+  };
+  for (Index i = 0; i < n_rows_; ++i)
+    if (rows_[i].state == 1) add_candidate(i);
+  w_.head(nvar).setZero();
+  for (Index j = 0; j < m; ++j) {
+    const Index i = own_[j];
+    add_candidate(i);
+    Gq_(nc - 1, r + j) = -1.0;
+    const double gx = gx_[i];
+    w_[r + j] = gx - std::min(std::max(gx, rows_[i].lo), rows_[i].hi);  // the violation: the row holds
+  }
+  in_w_.assign(nc, 0);
+
+  auto side_ok = [&](Index c, int side) {
+    return (side <= 0 && std::isfinite(loq_[c])) || (side >= 0 && std::isfinite(hiq_[c]));
+  };
+  auto target = [&](Index c, int side) { return side > 0 ? hiq_[c] : loq_[c]; };
+  auto set_work = [&](const std::vector<Active>& from_rows) {
+    work_.clear();
+    for (const Active& a : from_rows) {
+      if (a.row < 0 || a.row >= n_rows_) continue;
+      const int c = lookup_[a.row];
+      if (c < 0 || in_w_[c]) continue;
+      int side = a.side;
+      if (loq_[c] == hiq_[c]) side = 0;
+      if (side == 0 && loq_[c] != hiq_[c]) continue;
+      if (!side_ok(c, side)) continue;
+      work_.push_back({c, side});
+      in_w_[c] = side + 2;
+    }
+  };
+  auto clear_work = [&]() {
+    for (const Active& a : work_) in_w_[a.row] = 0;
+    work_.clear();
+  };
+  auto feasible_all = [&](const Eigen::Ref<const VectorXd>& w) {
+    gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w;
+    for (Index c = 0; c < nc; ++c)
+      if (!holds(gq_w_[c], loq_[c], hiq_[c], s_.feas_tol)) return false;
+    return true;
+  };
+
+  // initial working set: the last solve's at this level, if its point is feasible; else the rows
+  // the level above left active (they are active at w = 0); else none
+  std::vector<Active>& warm = warm_[level + 1];
+  bool started = false;
+  if (!warm.empty()) {
+    set_work(warm);
+    if (!work_.empty()) {
+      eqp_step(nvar, nk);
+      tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
+      if (feasible_all(tmp_.head(nvar))) {
+        w_.head(nvar) = tmp_.head(nvar);
+        started = true;
+      } else {
+        clear_work();
+      }
+    }
+  }
+  if (!started) {
+    // rows active at w = 0 from the level above (all hold with equality there)
+    set_work(prev_work_);
+  }
+
+  const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;
+  bool converged = false;
+  // Degenerate steps (length 0: a row active at w but not in W blocks at once) can cycle.
+  // After 2·(nvar + 1) of them in a row the choices follow Bland's rule: the lowest-numbered
+  // row enters among the tied blocking ones and leaves among the wrong-signed ones.
+  int degenerate = 0;
+  double pmax = 0.0;
+  for (int it = 0; it < max_iter; ++it) {
+    ++out.iterations;
+    eqp_step(nvar, nk);
+    const double wn = w_.head(nvar).cwiseAbs().maxCoeff();
+    const double pn = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
+    TRACE("level %d it %d |W| %zu |p| %.3e |w| %.3e\n", level, it, work_.size(), pn, wn);
+    // a step shorter than 1e-9 of the level's scale (|w| and its longest step) is round-off
+    // of the minimiser (seen at 1e-9 where two rows of W pin one variable): none
+    pmax = std::max(pmax, pn);
+    if (pn > 1e-9 * (1.0 + wn + pmax)) {
+      // ratio test over the rows not in W
+      gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
+      gq_p_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * p_.head(nvar);
+      double alpha = 1.0;
+      Index block = -1;
+      int block_side = 0;
+      const double eps = 1e-13 * pn;
+      for (;;) {
+        alpha = 1.0;
+        block = -1;
+        for (Index c = 0; c < nc; ++c) {
+          if (in_w_[c]) continue;
+          const double gp = gq_p_[c];
+          double a;
+          int side;
+          if (gp < -eps && std::isfinite(loq_[c])) {
+            a = (loq_[c] - gq_w_[c]) / gp;
+            side = -1;
+          } else if (gp > eps && std::isfinite(hiq_[c])) {
+            a = (hiq_[c] - gq_w_[c]) / gp;
+            side = 1;
+          } else {
+            continue;
+          }
+          a = std::max(a, 0.0);
+          if (a < alpha) {
+            alpha = a;
+            block = c;
+            block_side = loq_[c] == hiq_[c] ? 0 : side;
+          }
+        }
+        if (block < 0 || work_.empty()) break;
+        // a row in the span of W's rows cannot block (its g·p is round-off): skip it this step
+        tmp_.head(nvar) = Gq_.row(block).head(nvar).transpose();
+        const double gnorm = tmp_.head(nvar).norm();
+        wqr_.apply_qt(tmp_.head(nvar));
+        if (tmp_.segment(wqr_.rank, nvar - wqr_.rank).norm() > 1e-9 * gnorm) break;
+        in_w_[block] = kSkip;
+        skipped_.push_back(static_cast<int>(block));
+      }
+      for (int s : skipped_) in_w_[s] = 0;
+      skipped_.clear();
+      degenerate = (block >= 0 && alpha * pn <= 1e-15 * (1.0 + wn)) ? degenerate + 1 : 0;
+      TRACE("  block %ld (row %d side %d) alpha %.3e degenerate %d\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha, degenerate);
+      if (block >= 0) {
+        w_.head(nvar) += alpha * p_.head(nvar);
+        work_.push_back({static_cast<int>(block), block_side});
+        in_w_[block] = block_side + 2;
+        continue;
+      }
+      w_.head(nvar) += p_.head(nvar);
+    }
+    // a minimiser on W: the multipliers, ∇ = G_Wᵀ ν
+    const Index nw = static_cast<Index>(work_.size());
+    if (nw == 0) {
+      converged = true;
+      break;
+    }
+    res_.head(nk) = -d_.head(nk);
+    res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
+    grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
+    const double gscale = std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
+    target_.head(nvar) = grad_.head(nvar);
+    wqr_.apply_qt(target_.head(nvar));
+    const Index kw = wqr_.rank;
+    nu_.head(kw) = target_.head(kw);
+    wqr_.a.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
+    Index worst = -1;
+    double worst_val = 1e-9 * gscale;
+    const bool bland = degenerate > 2 * (nvar + 1);
+    for (Index j = 0; j < kw; ++j) {
+      const int side = work_[j].side;
+      const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
+      if (bland ? (wrong > 1e-9 * gscale && (worst < 0 || work_[j].row < work_[worst].row)) : wrong > worst_val) {
+        worst_val = wrong;
+        worst = j;
+      }
+    }
+    if (worst < 0) {
+      converged = true;
+      break;
+    }
+    TRACE("  drop row %d nu %.3e (gscale %.3e)\n", cand_[work_[worst].row], worst_val, gscale);
+    in_w_[work_[worst].row] = 0;
+    work_.erase(work_.begin() + worst);
+  }
+  if (!converged) return false;
+  // keep the working set for the next solve (global rows) and for the level below
+  warm.clear();
+  prev_work_.clear();
+  for (const Active& a : work_) {  // rows frozen below are no candidates there, and drop out
+    warm.push_back({cand_[a.row], a.side});
+    prev_work_.push_back({cand_[a.row], a.side});
+  }
+  return true;
+}
+
+// The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), and the
+// factorisation of G_Wᵀ for the multipliers. Dependent rows of W are dropped.
+void HierarchySolver::eqp_step(Index nvar, Index nk) {
+  Index nw = static_cast<Index>(work_.size());
+  corr_.head(nvar).setZero();
+  Index nf = nvar;
+  if (nw) {
+    for (Index j = 0; j < nw; ++j) T_.col(j).head(nvar) = Gq_.row(work_[j].row).head(nvar).transpose();
+    wqr_.compute(T_.topLeftCorner(nvar, nw), s_.rank_tol);
+    const Index kw = wqr_.rank;
+    // W in the order of the factorisation; rows beyond the rank depend on the others
+    tmp_work_.clear();
+    for (Index j = 0; j < kw; ++j) tmp_work_.push_back(work_[wqr_.perm[j]]);
+    for (Index j = kw; j < nw; ++j) in_w_[work_[wqr_.perm[j]].row] = 0;
+    work_.swap(tmp_work_);
+    for (Index j = 0; j < kw; ++j) wqr_.perm[j] = j;
+    wqr_.cols = kw;
+    nw = kw;
+    // the correction that puts W's rows on their targets: G_W corr = t − G_W w
+    for (Index j = 0; j < nw; ++j) {
+      const Active& a = work_[j];
+      const double t = a.side > 0 ? hiq_[a.row] : loq_[a.row];
+      target_[j] = t - Gq_.row(a.row).head(nvar).dot(w_.head(nvar));
+    }
+    wqr_.a.topLeftCorner(nw, nw).triangularView<Eigen::Upper>().transpose().solveInPlace(target_.head(nw));
+    corr_.head(nw) = target_.head(nw);
+    corr_.segment(nw, nvar - nw).setZero();
+    wqr_.apply_q(corr_.head(nvar));
+    nf = nvar - nw;
+  }
+  p_.head(nvar) = corr_.head(nvar);
+  if (nf == 0 || nk == 0) return;
+  // the objective on the free directions N = Q[:, nw:]: min ‖K N v − (d − K (w + corr))‖,
+  // minimum-norm v; K N is (K Q)[:, nw:], the reflectors applied to K from the right
+  tmp_.head(nvar) = w_.head(nvar) + corr_.head(nvar);
+  res_.head(nk) = d_.head(nk);
+  res_.head(nk).noalias() -= K_.topLeftCorner(nk, nvar) * tmp_.head(nvar);
+  if (nw) {
+    KN_.topLeftCorner(nk, nvar) = K_.topLeftCorner(nk, nvar);
+    wqr_.apply_q_right(KN_.topLeftCorner(nk, nvar));
+    eq_ls_.factor(KN_.block(0, nw, nk, nf), s_.rank_tol);
+  } else {
+    eq_ls_.factor(K_.topLeftCorner(nk, nvar), s_.rank_tol);
+  }
+  const Index kr = eq_ls_.qr.rank;
+  if (kr == 0) return;
+  eq_ls_.solve_row_space(res_.head(nk), v_.head(kr));
+  eq_ls_.expand(v_.head(kr), tmp_.head(nf));
+  if (nw) {  // p += Q [0; v]
+    for (Index j = nf - 1; j >= 0; --j) tmp_[nw + j] = tmp_[j];  // overlapping: copied from the end
+    tmp_.head(nw).setZero();
+    wqr_.apply_q(tmp_.head(nvar));
+  }
+  p_.head(nvar) += tmp_.head(nvar);
+}
+
+}  // namespace wbqp

@@ -1,0 +1,221 @@
+// wbqp native core: the strict-priority hierarchy solver (backend "native").
+//
+// Levels k = 1..p, level 1 highest. Level k has equality rows A x ≈ b and inequality rows
+// l ≤ C x ≤ u with per-row weights, a damping λ ≥ 0 and a step limit Δ > 0. Hard rows
+// (equalities and l ≤ G x ≤ u) hold at every level. Level k minimises
+//
+//     f_k(x) = ½‖W (A x − b)‖² + ½‖W' v(x)‖²,  v(x) = max(0, l − C x) + max(0, C x − u),
+//
+// over the optimal set of the levels above; of the last optimal set x has the minimum norm
+// (docs/hqp.md, the same problem as the Python backends).
+//
+// Method: a cascade in a shrinking orthonormal basis, x = x₀ + Z y (Kanoun's freezing rule
+// made exact by elimination, docs/hqp.md). Each level's equality block is factored only in
+// the coordinates the levels above left free, by column-pivoted Householder QR; a level
+// whose least-squares point keeps every inequality is done with that one QR (and the first
+// levels that fit in the free coordinates are taken as one block). Any other level is a
+// convex QP in (y, s), s the slacks of its inequality rows, solved exactly by a primal
+// active-set method on the working set's nullspace; its working set is kept between solves
+// and warm-starts the next one.
+//
+// Written by hand because no maintained library solves this problem exactly: DAQP's
+// hierarchical mode minimises its own row-normalised metric and cannot damp; proxsuite,
+// OSQP and eiquadprog solve one strictly convex QP each, while a level's QP here is only
+// semi-definite (its nullspace carries no cost). Eigen's decompositions re-allocate when
+// the sizes change, which they do every active-set iteration, so the factorisations below
+// work in place on buffers allocated once, with Eigen's Householder primitives.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace wbqp {
+
+using Eigen::Index;
+using MatrixXd = Eigen::MatrixXd;
+using VectorXd = Eigen::VectorXd;
+using VectorXi = Eigen::Matrix<Index, Eigen::Dynamic, 1>;
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// One level (or the hard rows) as views on row-major arrays owned by the caller.
+/// A (m_eq × n), b (m_eq); C (m_in × n), lower/upper (m_in, ±inf allowed);
+/// weights (m_eq + m_in, equality rows first) or null for all ones.
+struct LevelView {
+  const double* A = nullptr;
+  const double* b = nullptr;
+  Index m_eq = 0;
+  const double* C = nullptr;
+  const double* lower = nullptr;
+  const double* upper = nullptr;
+  Index m_in = 0;
+  const double* weights = nullptr;
+  double damping = 0.0;     // λ, units of x
+  double step_limit = kInf; // Δ, units of x
+};
+
+struct Settings {
+  double rank_tol = 1e-9;        // |R_ii| ≤ rank_tol·|R_00|: dependent
+  double feas_tol = 1e-10;       // a normalised row holds within feas_tol·(1 + |bound|)
+  double violated_tol = 1e-9;    // a level row violated by more than this·(1 + |c x|) is frozen
+  double hard_tol = 1e-9;        // hard rows infeasible beyond this·(1 + |bound|) (normalised rows)
+  int max_iter_factor = 6;       // active-set iterations per level ≤ factor·(vars + rows) + 20
+};
+
+enum Code : int { kOk = 0, kLevelFailed = 1, kInfeasibleHard = 2 };
+
+struct Result {
+  int code = kOk;
+  int failed_level = 0;     // 1-based level of a failure (p + 1: the final minimum-norm step)
+  VectorXd x;               // (n,)
+  VectorXd partial;         // the solution through failed_level − 1 (valid when code == kLevelFailed)
+  VectorXd costs;           // (p,) f_k(x)
+  double hard_violation = 0.0;  // max raw violation of the hard rows at x
+  int iterations = 0;       // active-set iterations, all levels
+  int qp_levels = 0;        // levels (and the final step) that needed the active set
+  bool least_squares = false;  // true: no level needed the active set
+  bool minimum_norm = true;
+  std::string message;
+};
+
+/// Column-pivoted Householder QR, A P = Q R, in place on buffers allocated once.
+/// Stops at the numerical rank: the reflectors kept are exactly the first `rank` ones.
+struct PivotedQR {
+  MatrixXd a;        // factored matrix (rows × cols block): R above, reflectors below
+  VectorXd tau, norms, norms0, work;
+  VectorXi perm;     // column j of the factorisation is column perm[j] of the input
+  Index rows = 0, cols = 0, rank = 0;
+
+  void reserve(Index max_rows, Index max_cols);
+  /// Factor m (copied into the buffer); `pivot = false` keeps the column order (full column rank expected).
+  void compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot = true);
+  /// Factor the transpose of m.
+  void compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol);
+  /// v ← Qᵀ v or Q v (v: rows × k).
+  void apply_qt(Eigen::Ref<MatrixXd> v) const;
+  void apply_q(Eigen::Ref<MatrixXd> v) const;
+  /// z ← z·Q (z: k × rows).
+  void apply_q_right(Eigen::Ref<MatrixXd> z) const;
+};
+
+/// Minimum-norm least squares of a (m × c) block, with its nullspace, by one transposed QR:
+/// Bᵀ P = Q R. The row space of B is span Q[:, :rank], its nullspace Q[:, rank:].
+struct LeastSquares {
+  PivotedQR qr;      // of Bᵀ
+  PivotedQR qr2;     // of R[:k]ᵀ when B has dependent rows
+  VectorXd rhs, u, tmp;
+  MatrixXd gram;     // damped normal equations (k × k)
+  VectorXd gram_rhs, w;
+
+  void reserve(Index max_rows, Index max_cols);
+  /// Factor B (m × c).
+  void factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol);
+  /// u (rank) with B Q₁ u = P R[:k]ᵀ u ≈ c in the least-squares sense; returns false if rank 0.
+  void solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out);
+  /// argmin ‖R[:k]ᵀu − Pᵀc‖² + λ'²‖u‖², λ' ≥ λ the smallest with ‖u‖ ≤ radius (Moré–Sorensen).
+  double solve_damped(const Eigen::Ref<const VectorXd>& c_perm, double lam, double radius,
+                      Eigen::Ref<VectorXd> u_out);
+  /// z = Q [u; 0] (c,)
+  void expand(const Eigen::Ref<const VectorXd>& u, Eigen::Ref<VectorXd> z);
+};
+
+/// The persistent solver: a workspace allocated on the first call (and when sizes grow),
+/// and each level's active set kept for the next call.
+class HierarchySolver {
+ public:
+  explicit HierarchySolver(const Settings& settings = Settings()) : s_(settings) {}
+
+  /// Solve; `levels` and `hard` are views valid for the call. Never throws on numerical
+  /// failure: the code in `out` says what happened and out.x is always finite.
+  void solve(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out);
+
+  /// Forget the kept active sets (the next solve starts cold).
+  void reset() {
+    for (auto& w : warm_) w.clear();  // the vectors keep their capacity
+  }
+  const Settings& settings() const { return s_; }
+
+ private:
+  struct Row {     // one inequality row, normalised: lo ≤ g·x ≤ hi with ‖g‖ = 1
+    double lo, hi, norm, weight;
+    int owner;     // −1 hard, else the 0-based level
+    int state;     // 0 pending, 1 in the set 𝓘, 2 frozen or ignored
+    Index unit;    // ≥ 0: the row is ±e_unit (a bound on one variable), else −1
+    double sign;   // its sign
+  };
+  struct Active { int row; int side; };  // side −1 lower, +1 upper, 0 both (lo == hi)
+
+  static constexpr int kAnyOwner = -3;  // feasible_rows: rows of any owner
+  static constexpr int kNoOwner = -2;   // the final step has no rows of its own
+
+  void reserve(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
+  void load(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
+  // every row with this state (and owner, unless kAnyOwner) holds at x within feas_tol
+  bool feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state);
+  void shrink_basis(const PivotedQR& qr);  // Z ← (Z Q)[:, rank:]
+  void to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> out) const;  // rows·Z
+  void add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const;  // x += Z y
+  // The active-set QP of one level (−1: phase 1 on the hard rows, p: the final minimum-norm
+  // step) in (y, s); its solution in w_. Returns false when the iterations do not converge.
+  bool level_qp(int level, Index me, double lam, Index k_rank, Result& out);
+  void eqp_step(Index nvar, Index nk);
+  double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
+  double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
+
+  Settings s_;
+  Index n_ = 0, cap_levels_ = 0, cap_n_ = -1, cap_rows_ = -1, cap_eq_ = -1, cap_lvl_in_ = -1, cap_hard_eq_ = -1;
+
+  // problem data (normalised inequality rows of every level and the hard ones)
+  MatrixXd G_;                 // (rows × n)
+  std::vector<Row> rows_;
+  Index n_rows_ = 0;
+  std::vector<Index> level_row0_, level_rows_;  // first row and count of each level's inequality rows
+  MatrixXd Aeq_;               // the equality rows of all levels, weighted (m × n)
+  VectorXd beq_;
+  std::vector<Index> level_eq0_, level_eqn_;
+  std::vector<double> damping_, step_limit_;
+  bool hard_zero_infeasible_ = false;
+  LevelView raw_hard_;         // the caller's hard rows, for the raw violation
+  VectorXd gx_;                // G x for every row
+  std::vector<int> lookup_;    // global row → candidate index in the current QP (−1: none)
+  std::vector<int> own_;       // the current QP's own rows
+  std::vector<Active> prev_work_;  // the working set the level above ended with (global rows)
+  MatrixXd Ah_;                // hard equalities, normalised
+  VectorXd bh_, ah_norm_;
+  Index n_hard_eq_ = 0;
+
+  // cascade state
+  VectorXd x0_, xtry_, zx_;
+  MatrixXd Z_;                 // (n × r) orthonormal basis of the free coordinates
+  MatrixXd Zalt_, Zalt2_;      // scratch of Z's size (swapped with Z, never re-allocated)
+  Index r_ = 0;
+  bool z_identity_ = true;
+  MatrixXd M_;                 // the level's equality block in the free coordinates (me × r)
+  VectorXd c_, z_, u_, off_;
+  LeastSquares ls_;
+  PivotedQR fqr_;              // frozen rows, to shrink the basis
+  MatrixXd F_;
+
+  // the active-set QP (variables w = [y; s])
+  MatrixXd K_;                 // objective rows (nk × nvar): ‖K w − d‖²
+  VectorXd d_;
+  MatrixXd Gq_;                // candidate constraint rows (nc × nvar)
+  VectorXd loq_, hiq_, w_, p_, grad_, gq_w_, gq_p_, target_, nu_, corr_;
+  std::vector<int> cand_;      // global row of each candidate
+  std::vector<int> in_w_;      // per candidate: 0 not in W, else side code + 2
+  std::vector<Active> work_;   // the working set (candidate indices)
+  std::vector<Active> tmp_work_;
+  std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
+  static constexpr int kSkip = 9;
+  PivotedQR wqr_;              // of G_Wᵀ
+  MatrixXd T_, N_, KN_;
+  VectorXd res_, v_, tmp_;
+  LeastSquares eq_ls_;
+  std::vector<std::vector<Active>> warm_;  // per level (and the final step): global rows and sides
+};
+
+}  // namespace wbqp

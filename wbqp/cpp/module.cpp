@@ -1,0 +1,129 @@
+// wbqp._core: the Python binding of the native core (nanobind).
+//
+// Thin, after proxsuite's bindings: the Python side (wbqp/hqp/backends/native.py) validates
+// every input and turns the result codes into wbqp's exceptions; this layer only maps
+// arrays onto views, releases the GIL for the solve, and returns plain values. Any C++
+// exception that still escapes becomes a RuntimeError, which the Python side reports as
+// NoSolutionFound.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+
+#include <pinocchio/config.hpp>
+#include <Eigen/Core>
+
+#include "hqp.hpp"
+
+namespace nb = nanobind;
+using wbqp::Index;
+
+namespace {
+
+using Array2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using OutArray = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
+
+OutArray to_numpy(const wbqp::VectorXd& v) {
+  double* data = new double[static_cast<size_t>(v.size())];
+  std::copy(v.data(), v.data() + v.size(), data);
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return OutArray(data, {static_cast<size_t>(v.size())}, owner);
+}
+
+const double* matrix(nb::handle h, Index rows_expected, Index n, Index* rows, const char* what) {
+  if (h.is_none()) {
+    *rows = 0;
+    return nullptr;
+  }
+  Array2 a = nb::cast<Array2>(h, false);
+  if (static_cast<Index>(a.shape(1)) != n) throw nb::value_error(what);
+  *rows = static_cast<Index>(a.shape(0));
+  (void)rows_expected;
+  return a.data();
+}
+
+const double* vector(nb::handle h, Index size, const char* what) {
+  if (h.is_none()) return nullptr;
+  Array1 a = nb::cast<Array1>(h, false);
+  if (static_cast<Index>(a.shape(0)) != size) throw nb::value_error(what);
+  return a.data();
+}
+
+// (A, b, C, lower, upper, weights, damping, step_limit): arrays float64, C-contiguous, or None
+void fill(wbqp::LevelView& v, nb::handle level, Index n) {
+  nb::tuple t = nb::borrow<nb::tuple>(level);
+  if (t.size() != 8) throw nb::value_error("a level is (A, b, C, lower, upper, weights, damping, step_limit)");
+  v.A = matrix(t[0], -1, n, &v.m_eq, "A must have n columns");
+  v.b = vector(t[1], v.m_eq, "b must have A's rows");
+  v.C = matrix(t[2], -1, n, &v.m_in, "C must have n columns");
+  v.lower = vector(t[3], v.m_in, "lower must have C's rows");
+  v.upper = vector(t[4], v.m_in, "upper must have C's rows");
+  v.weights = vector(t[5], v.m_eq + v.m_in, "weights must have one entry per row");
+  v.damping = nb::cast<double>(t[6]);
+  v.step_limit = nb::cast<double>(t[7]);
+}
+
+struct Solver {
+  wbqp::HierarchySolver solver;
+  std::vector<wbqp::LevelView> views;
+  wbqp::Result result;
+
+  explicit Solver(const wbqp::Settings& s) : solver(s) {}
+
+  nb::tuple solve(Index n, nb::handle hard, nb::list levels) {
+    if (n <= 0) throw nb::value_error("n must be positive");
+    wbqp::LevelView hv;
+    if (!hard.is_none()) fill(hv, hard, n);
+    const size_t p = levels.size();
+    views.resize(p);
+    for (size_t k = 0; k < p; ++k) {
+      views[k] = wbqp::LevelView();
+      fill(views[k], levels[k], n);
+    }
+    {
+      nb::gil_scoped_release release;
+      solver.solve(n, hv, views, result);
+    }
+    nb::object partial = nb::none();
+    if (result.code == wbqp::kLevelFailed && result.failed_level > 1) partial = nb::cast(to_numpy(result.partial));
+    nb::dict info;
+    info["iterations"] = result.iterations;
+    info["qp_levels"] = result.qp_levels;
+    info["minimum_norm"] = result.minimum_norm;
+    return nb::make_tuple(result.code, to_numpy(result.x), to_numpy(result.costs), result.hard_violation,
+                          result.failed_level, partial, result.least_squares, info, result.message);
+  }
+};
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "wbqp's native core (C++): the strict-priority hierarchy solver. Use it through wbqp.hqp.";
+  nb::class_<wbqp::Settings>(m, "Settings")
+      .def(nb::init<>())
+      .def_rw("rank_tol", &wbqp::Settings::rank_tol)
+      .def_rw("feas_tol", &wbqp::Settings::feas_tol)
+      .def_rw("violated_tol", &wbqp::Settings::violated_tol)
+      .def_rw("hard_tol", &wbqp::Settings::hard_tol)
+      .def_rw("max_iter_factor", &wbqp::Settings::max_iter_factor);
+  nb::class_<Solver>(m, "HierarchySolver")
+      .def(nb::init<const wbqp::Settings&>(), nb::arg("settings") = wbqp::Settings())
+      .def("solve", &Solver::solve, nb::arg("n"), nb::arg("hard").none(), nb::arg("levels"),
+           "Solve; returns (code, x, costs, hard_violation, failed_level, partial, least_squares, info, message).")
+      .def("reset", [](Solver& s) { s.solver.reset(); }, "Forget the kept active sets.");
+  m.attr("OK") = static_cast<int>(wbqp::kOk);
+  m.attr("LEVEL_FAILED") = static_cast<int>(wbqp::kLevelFailed);
+  m.attr("INFEASIBLE_HARD") = static_cast<int>(wbqp::kInfeasibleHard);
+  nb::dict build;
+  build["build_type"] = WBQP_BUILD_TYPE;
+  build["native_arch"] = static_cast<bool>(WBQP_NATIVE_ARCH);
+  build["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                   std::to_string(EIGEN_MINOR_VERSION);
+  build["pinocchio_headers"] = PINOCCHIO_VERSION;
+#ifdef NDEBUG
+  build["assertions"] = false;
+#else
+  build["assertions"] = true;
+#endif
+  m.attr("build_info") = build;
+}

@@ -1,0 +1,95 @@
+"""The native backend (``native``, and ``default``): the hierarchy solved in C++ (``wbqp._core``).
+
+The same problem, metric and guarantees as the exact Python backends (docs/hqp.md): strict
+priorities, levels with equality and inequality rows and weights, hard rows, damping and
+step limits per level, the minimum-norm x of the last optimal set. The method, in
+``wbqp/cpp/hqp.hpp``:
+
+* a cascade in a shrinking orthonormal basis x = x₀ + Z y, each level's block factored by
+  column-pivoted Householder QR only in the coordinates the levels above left free (no
+  SVD, no products of projectors); the first equality levels that fit in the free
+  coordinates are taken as one block;
+* a level whose least-squares point keeps every inequality is done with that QR;
+* any other level is a QP in (y, s), s the slacks of its inequality rows, solved exactly by
+  a primal active-set method in the nullspace of its working set, warm-started from the
+  working set the same level ended with on the previous call (a controller's hierarchies
+  change little from tick to tick);
+* inequality rows are normalised to unit norm, so the tolerances scale with the rows.
+
+Deterministic: the same input gives bitwise the same x; no path is chosen by time. The
+workspace is allocated on the first call and when sizes grow, never in a steady state.
+Non-finite input is refused in Python (:class:`wbqp.hqp.Level`) before it reaches C++.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import InvalidInput
+from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
+from .base import Backend
+
+try:
+    from ... import _core
+except ImportError as exc:  # pragma: no cover - a broken install
+    _core = None
+    _IMPORT_ERROR = exc
+
+
+def _c(a):
+    return None if a is None else np.ascontiguousarray(a, dtype=float)
+
+
+def _pack(lvl: Level):
+    return (_c(lvl.A), _c(lvl.b), _c(lvl.C), _c(lvl.lower), _c(lvl.upper), _c(lvl.weights),
+            float(lvl.damping), float(lvl.step_limit))
+
+
+class NativeBackend(Backend):
+    """Backend ``native``: :mod:`wbqp._core`'s hierarchy solver, kept between calls.
+
+    Options (tolerances on unit-norm rows): ``rank_tol`` (1e-9, relative to the level's
+    largest pivot), ``feas_tol`` (1e-10·(1 + |bound|)), ``violated_tol`` (1e-9: a level row
+    violated by more than that at its optimum keeps its value), ``hard_tol`` (1e-9: hard rows
+    violated beyond it are infeasible), ``max_iter_factor`` (6: active-set iterations per
+    level at most 6·(variables + rows) + 20; beyond, the level fails with NoSolutionFound).
+    """
+
+    name = "native"
+
+    def __init__(self, **options):
+        if _core is None:  # pragma: no cover
+            raise InvalidInput(f"the native core wbqp._core is not built in this install ({_IMPORT_ERROR}); "
+                               "reinstall with `pip install -e .` (it needs a C++ compiler)")
+        settings = _core.Settings()
+        for key, value in options.items():
+            if not hasattr(settings, key):
+                valid = ["rank_tol", "feas_tol", "violated_tol", "hard_tol", "max_iter_factor"]
+                raise InvalidInput(f"unknown option {key!r} for backend 'native'; valid: {valid}")
+            setattr(settings, key, value)
+        self.core = _core.HierarchySolver(settings)
+
+    def reset(self) -> None:
+        """Forget the kept active sets: the next solve starts cold."""
+        self.core.reset()
+
+    def solve(self, levels: list[Level], hard: Level | None, n: int):
+        x, status, info = self.solve_with_costs(levels, hard, n)
+        return x, status, info
+
+    def solve_with_costs(self, levels: list[Level], hard: Level | None, n: int):
+        """(x, status, info) with ``info["costs"]`` (p,) f_k(x) computed in C++ and ``info["hard_violation"]``."""
+        try:
+            code, x, costs, viol, failed, partial, lsq, info, message = self.core.solve(
+                n, None if hard is None else _pack(hard), [_pack(lvl) for lvl in levels])
+        except (RuntimeError, ValueError, TypeError) as exc:  # a contract the Python side missed
+            raise NoSolutionFound(1, self.name, f"the native core refused the data: {exc}") from None
+        if code == _core.INFEASIBLE_HARD:
+            raise InfeasibleHardConstraints(f"the hard rows admit no solution (native: {message})")
+        if code == _core.LEVEL_FAILED:
+            raise NoSolutionFound(failed, self.name, message, partial=partial)
+        info["path"] = "least-squares" if lsq else "active-set"
+        info["costs"] = costs
+        info["hard_violation"] = viol
+        info["hard_checked"] = True
+        return x, ["optimal"] * len(levels), info
