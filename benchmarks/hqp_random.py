@@ -34,7 +34,7 @@ from wbqp import hqp  # noqa: E402
 
 SIZES = (12, 6, 12, 39)
 N = 45
-BACKENDS = ["default", "nullspace", "daqp", "nullspace-proxqp", "cascade-proxqp", "cascade-daqp", "cascade-quadprog", "weighted"]
+BACKENDS = ["default", "nullspace", "daqp", "cascade-proxqp", "cascade-daqp", "weighted"]
 
 
 def instance(rng, case: str):

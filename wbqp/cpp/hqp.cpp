@@ -1,9 +1,11 @@
 // wbqp native core: the strict-priority hierarchy solver. See hqp.hpp for the problem and
-// the method, docs/hqp.md for the argument.
+// the method, docs/hqp.md for the argument. Compile with -DWBQP_TRACE to print each
+// active-set iteration to stderr (for debugging; never in the package build).
 #include "hqp.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Householder>
+#include <Eigen/Jacobi>
 #include <algorithm>
 #include <cmath>
 #ifdef WBQP_TRACE
@@ -191,6 +193,81 @@ void LeastSquares::expand(const Eigen::Ref<const VectorXd>& uk, Eigen::Ref<Vecto
   qr.apply_q(z);
 }
 
+void LeastSquares::min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Ref<const VectorXd>& c,
+                            double rank_tol, Eigen::Ref<VectorXd> z) {
+  const Index m = B.rows(), n = B.cols();
+  if (m >= n) {
+    qr2.compute(B, rank_tol, true);
+    if (qr2.rank == n) {  // z = P R⁻¹ (Qᵀc)[:n]
+      tmp.head(m) = c;
+      qr2.apply_qt(tmp.head(m));
+      qr2.a.topLeftCorner(n, n).triangularView<Eigen::Upper>().solveInPlace(tmp.head(n));
+      for (Index j = 0; j < n; ++j) z[qr2.perm[j]] = tmp[j];
+      return;
+    }
+  }
+  factor(B, rank_tol);
+  z.setZero();
+  if (qr.rank == 0) return;
+  solve_row_space(c, u.head(qr.rank));
+  expand(u.head(qr.rank), z);
+}
+
+// ------------------------------------------------------------------ WorkingSetQR
+void WorkingSetQR::reserve(Index max_vars, Index max_k) {
+  grow(Q, max_vars, max_vars);
+  grow(R, max_vars, max_vars);
+  grow(KQ, max_k, max_vars);
+  grow(v, max_vars);
+  grow(work, std::max(max_vars, max_k) + 1);
+}
+
+void WorkingSetQR::init(const Eigen::Ref<const MatrixXd>& K) {
+  nk = K.rows();
+  nvar = K.cols();
+  size = 0;
+  Q.topLeftCorner(nvar, nvar).setIdentity();
+  KQ.topLeftCorner(nk, nvar) = K;
+}
+
+bool WorkingSetQR::add(const Eigen::Ref<const VectorXd>& g, double tol) {
+  const Index w = size;
+  if (w >= nvar) return false;
+  v.head(nvar).noalias() = Q.topLeftCorner(nvar, nvar).transpose() * g;
+  const double tail = v.segment(w, nvar - w).norm();
+  if (!(tail > tol)) return false;
+  double tau, beta;
+  v.segment(w, nvar - w).makeHouseholderInPlace(tau, beta);
+  const Index m = nvar - w;
+  Q.block(0, w, nvar, m).applyHouseholderOnTheRight(v.segment(w + 1, m - 1), tau, work.data());
+  if (nk) KQ.block(0, w, nk, m).applyHouseholderOnTheRight(v.segment(w + 1, m - 1), tau, work.data());
+  R.block(0, w, w, 1) = v.head(w);
+  R(w, w) = beta;
+  size = w + 1;
+  return true;
+}
+
+void WorkingSetQR::remove(Index j) {
+  const Index w = size;
+  for (Index col = j; col + 1 < w; ++col) R.block(0, col, col + 2, 1) = R.block(0, col + 1, col + 2, 1);
+  // R is upper Hessenberg from column j: rotate rows (i, i+1) back to triangular
+  for (Index i = j; i + 1 < w; ++i) {
+    Eigen::JacobiRotation<double> G;
+    G.makeGivens(R(i, i), R(i + 1, i), &R(i, i));
+    R(i + 1, i) = 0.0;
+    if (i + 1 < w - 1) R.block(0, i + 1, w, w - 2 - i).applyOnTheLeft(i, i + 1, G.adjoint());
+    Q.topLeftCorner(nvar, nvar).applyOnTheRight(i, i + 1, G);
+    if (nk) KQ.topLeftCorner(nk, nvar).applyOnTheRight(i, i + 1, G);
+  }
+  size = w - 1;
+}
+
+double WorkingSetQR::outside(const Eigen::Ref<const VectorXd>& g) {
+  const Index w = size;
+  v.head(nvar - w).noalias() = Q.block(0, w, nvar, nvar - w).transpose() * g;
+  return v.head(nvar - w).norm();
+}
+
 // ------------------------------------------------------------------ HierarchySolver
 void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<LevelView>& levels) {
   Index rows = hard.m_in, eq = 0, lvl_in = 0, lvl_eq = 0;
@@ -252,11 +329,8 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   skipped_.reserve(nc);
   work_.reserve(R + 1);
   tmp_work_.reserve(R + 1);
-  wqr_.reserve(R, R);
-  grow(wqr_.work, nk + 1);  // the reflectors are applied to K from the right
-  grow(T_, R, R);
+  wqr_.reserve(R, nk);
   grow(N_, R, R);
-  grow(KN_, nk, R);
   grow(res_, nk);
   grow(v_, std::max(nk, R));
   eq_ls_.reserve(std::max(nk, R), R);
@@ -270,6 +344,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   own_.reserve(cap_rows_ + 1);
   grow(gx_, cap_rows_ + 1);
   grow(tmp_, std::max(R, nk) + 1);
+  grow(tmp2_, R + 1);
   if (warm_.size() < levels.size() + 2) warm_.resize(levels.size() + 2);
   for (auto& w : warm_) w.reserve(R + 1);
   cap_levels_ = std::max<Index>(cap_levels_, static_cast<Index>(levels.size()));
@@ -535,14 +610,29 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     const Index e0 = level_eq0_[k];
     Index k_rank = 0;
     double lam = damping_[k];
+    bool fills_free = false;  // M has full column rank: the level leaves no free coordinate
     z_.head(r_).setZero();
     if (me) {
       to_free(Aeq_.block(e0, 0, me, n), M_.topLeftCorner(me, r_));
       c_.head(me) = beq_.segment(e0, me);
       c_.head(me).noalias() -= Aeq_.block(e0, 0, me, n) * x0;
-      ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol);
-      k_rank = ls_.qr.rank;
-      if (k_rank) {
+      if (me >= r_ && damping_[k] == 0.0 && step_limit_[k] == kInf) {
+        // at least as many rows as free coordinates (a posture): one QR of M, and with full
+        // column rank the level fixes every free coordinate (nothing is left below it)
+        PivotedQR& qr = ls_.qr2;
+        qr.compute(M_.topLeftCorner(me, r_), s_.rank_tol, true);
+        if (qr.rank == r_) {
+          fills_free = true;
+          k_rank = r_;
+          v_.head(me) = c_.head(me);
+          qr.apply_qt(v_.head(me));
+          qr.a.topLeftCorner(r_, r_).triangularView<Eigen::Upper>().solveInPlace(v_.head(r_));
+          for (Index j = 0; j < r_; ++j) z_[qr.perm[j]] = v_[j];
+        }
+      }
+      if (!fills_free) ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol);
+      if (!fills_free) k_rank = ls_.qr.rank;
+      if (k_rank && !fills_free) {
         ls_.solve_row_space(c_.head(me), u_.head(k_rank));
         if (damping_[k] > 0.0 || step_limit_[k] < kInf) {
           // damping and limit act on the level's component of the whole x (x₀'s included)
@@ -572,7 +662,11 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       x0 = xtry_.head(n);
       for (Index i = r0; i < r0 + mi_all; ++i)
         if (rows_[i].state == 0) rows_[i].state = 1;
-      if (k_rank) shrink_basis(ls_.qr);
+      if (fills_free)
+        r_ = 0;
+      else if (k_rank)
+        shrink_basis(ls_.qr);
+      TRACE("after level %d least squares: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
       continue;
     }
     any_qp = true;
@@ -587,6 +681,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       return;
     }
     add_free_step(w_.head(r_), x0);
+    TRACE("after level %d QP: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
     // freeze: the equality residual, and the rows violated at the optimum keep their value
     Index nf = 0;
     if (me) {
@@ -608,7 +703,9 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
         ++violated;
       }
     }
-    if (violated == 0 && me) {
+    if (violated == 0 && me && fills_free) {
+      r_ = 0;
+    } else if (violated == 0 && me) {
       // ls_ still holds the factorisation of M (the QP used its own workspaces)
       if (k_rank) shrink_basis(ls_.qr);
     } else if (nf) {
@@ -739,8 +836,18 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     return (side <= 0 && std::isfinite(loq_[c])) || (side >= 0 && std::isfinite(hiq_[c]));
   };
   auto target = [&](Index c, int side) { return side > 0 ? hiq_[c] : loq_[c]; };
+  auto try_add = [&](Index c, int side) {
+    // rows are unit vectors in x: a row whose part outside W's span is below 1e-9 depends on W
+    // (or was made constant by the levels above) and would only bring round-off into the steps
+    tmp2_.head(nvar) = Gq_.row(c).head(nvar).transpose();
+    if (!wqr_.add(tmp2_.head(nvar), 1e-9)) return false;
+    work_.push_back({static_cast<int>(c), side});
+    in_w_[c] = side + 2;
+    return true;
+  };
   auto set_work = [&](const std::vector<Active>& from_rows) {
     work_.clear();
+    wqr_.init(K_.topLeftCorner(nk, nvar));
     for (const Active& a : from_rows) {
       if (a.row < 0 || a.row >= n_rows_) continue;
       const int c = lookup_[a.row];
@@ -749,13 +856,13 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
       if (loq_[c] == hiq_[c]) side = 0;
       if (side == 0 && loq_[c] != hiq_[c]) continue;
       if (!side_ok(c, side)) continue;
-      work_.push_back({c, side});
-      in_w_[c] = side + 2;
+      try_add(c, side);
     }
   };
   auto clear_work = [&]() {
     for (const Active& a : work_) in_w_[a.row] = 0;
     work_.clear();
+    wqr_.init(K_.topLeftCorner(nk, nvar));
   };
   auto feasible_all = [&](const Eigen::Ref<const VectorXd>& w) {
     gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w;
@@ -768,6 +875,8 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
   // the level above left active (they are active at w = 0); else none
   std::vector<Active>& warm = warm_[level + 1];
   bool started = false;
+  wqr_.init(K_.topLeftCorner(nk, nvar));
+  work_.clear();
   if (!warm.empty()) {
     set_work(warm);
     if (!work_.empty()) {
@@ -783,6 +892,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
   }
   if (!started) {
     // rows active at w = 0 from the level above (all hold with equality there)
+    for (const Active& a : work_) in_w_[a.row] = 0;
     set_work(prev_work_);
   }
 
@@ -792,17 +902,21 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
   // After 2·(nvar + 1) of them in a row the choices follow Bland's rule: the lowest-numbered
   // row enters among the tied blocking ones and leaves among the wrong-signed ones.
   int degenerate = 0;
-  double pmax = 0.0;
   for (int it = 0; it < max_iter; ++it) {
     ++out.iterations;
     eqp_step(nvar, nk);
     const double wn = w_.head(nvar).cwiseAbs().maxCoeff();
     const double pn = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
-    TRACE("level %d it %d |W| %zu |p| %.3e |w| %.3e\n", level, it, work_.size(), pn, wn);
-    // a step shorter than 1e-9 of the level's scale (|w| and its longest step) is round-off
-    // of the minimiser (seen at 1e-9 where two rows of W pin one variable): none
-    pmax = std::max(pmax, pn);
-    if (pn > 1e-9 * (1.0 + wn + pmax)) {
+    TRACE("level %d it %d |W| %zu (qr %ld) |p| %.3e |w| %.3e\n", level, it, work_.size(), (long)wqr_.size, pn, wn);
+#ifdef WBQP_TRACE
+    for (const Active& a : work_) {
+      const double gv = Gq_.row(a.row).head(nvar).dot(w_.head(nvar) + p_.head(nvar));
+      const double t = a.side > 0 ? hiq_[a.row] : loq_[a.row];
+      if (std::abs(gv - t) > 1e-8) TRACE("   W row %d off by %.3e\n", cand_[a.row], gv - t);
+    }
+#endif
+    // a step below 1e-10·(1 + |w|) is round-off of the minimiser: none
+    if (pn > 1e-10 * (1.0 + wn)) {
       // ratio test over the rows not in W
       gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
       gq_p_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * p_.head(nvar);
@@ -837,9 +951,8 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
         if (block < 0 || work_.empty()) break;
         // a row in the span of W's rows cannot block (its g·p is round-off): skip it this step
         tmp_.head(nvar) = Gq_.row(block).head(nvar).transpose();
-        const double gnorm = tmp_.head(nvar).norm();
-        wqr_.apply_qt(tmp_.head(nvar));
-        if (tmp_.segment(wqr_.rank, nvar - wqr_.rank).norm() > 1e-9 * gnorm) break;
+        if (wqr_.outside(tmp_.head(nvar)) > 1e-9) break;  // the tolerance of try_add
+        TRACE("  skip row %d (outside %.3e, norm %.3e, w %ld nvar %ld/%ld)\n", cand_[block], wqr_.outside(tmp_.head(nvar)), tmp_.head(nvar).norm(), (long)wqr_.size, (long)wqr_.nvar, (long)nvar);
         in_w_[block] = kSkip;
         skipped_.push_back(static_cast<int>(block));
       }
@@ -849,8 +962,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
       TRACE("  block %ld (row %d side %d) alpha %.3e degenerate %d\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha, degenerate);
       if (block >= 0) {
         w_.head(nvar) += alpha * p_.head(nvar);
-        work_.push_back({static_cast<int>(block), block_side});
-        in_w_[block] = block_side + 2;
+        try_add(block, block_side);
         continue;
       }
       w_.head(nvar) += p_.head(nvar);
@@ -865,11 +977,9 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
     grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
     const double gscale = std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
-    target_.head(nvar) = grad_.head(nvar);
-    wqr_.apply_qt(target_.head(nvar));
-    const Index kw = wqr_.rank;
-    nu_.head(kw) = target_.head(kw);
-    wqr_.a.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
+    const Index kw = wqr_.size;
+    nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
+    wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
     Index worst = -1;
     double worst_val = 1e-9 * gscale;
     const bool bland = degenerate > 2 * (nvar + 1);
@@ -888,6 +998,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     TRACE("  drop row %d nu %.3e (gscale %.3e)\n", cand_[work_[worst].row], worst_val, gscale);
     in_w_[work_[worst].row] = 0;
     work_.erase(work_.begin() + worst);
+    wqr_.remove(worst);
   }
   if (!converged) return false;
   // keep the working set for the next solve (global rows) and for the level below
@@ -900,60 +1011,27 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
   return true;
 }
 
-// The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), and the
-// factorisation of G_Wᵀ for the multipliers. Dependent rows of W are dropped.
+// The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), with the
+// working set's updated factorisation G_Wᵀ = Q [R; 0]: the correction that puts W's rows on
+// their targets, then the least-squares step on the nullspace Q[:, |W|:].
 void HierarchySolver::eqp_step(Index nvar, Index nk) {
-  Index nw = static_cast<Index>(work_.size());
-  corr_.head(nvar).setZero();
-  Index nf = nvar;
-  if (nw) {
-    for (Index j = 0; j < nw; ++j) T_.col(j).head(nvar) = Gq_.row(work_[j].row).head(nvar).transpose();
-    wqr_.compute(T_.topLeftCorner(nvar, nw), s_.rank_tol);
-    const Index kw = wqr_.rank;
-    // W in the order of the factorisation; rows beyond the rank depend on the others
-    tmp_work_.clear();
-    for (Index j = 0; j < kw; ++j) tmp_work_.push_back(work_[wqr_.perm[j]]);
-    for (Index j = kw; j < nw; ++j) in_w_[work_[wqr_.perm[j]].row] = 0;
-    work_.swap(tmp_work_);
-    for (Index j = 0; j < kw; ++j) wqr_.perm[j] = j;
-    wqr_.cols = kw;
-    nw = kw;
-    // the correction that puts W's rows on their targets: G_W corr = t − G_W w
+  const Index nw = wqr_.size, nf = nvar - nw;
+  p_.head(nvar).setZero();
+  if (nw) {  // Rᵀ u = t − G_W w, corr = Q[:, :|W|] u
     for (Index j = 0; j < nw; ++j) {
       const Active& a = work_[j];
       const double t = a.side > 0 ? hiq_[a.row] : loq_[a.row];
       target_[j] = t - Gq_.row(a.row).head(nvar).dot(w_.head(nvar));
     }
-    wqr_.a.topLeftCorner(nw, nw).triangularView<Eigen::Upper>().transpose().solveInPlace(target_.head(nw));
-    corr_.head(nw) = target_.head(nw);
-    corr_.segment(nw, nvar - nw).setZero();
-    wqr_.apply_q(corr_.head(nvar));
-    nf = nvar - nw;
+    wqr_.R.topLeftCorner(nw, nw).triangularView<Eigen::Upper>().transpose().solveInPlace(target_.head(nw));
+    p_.head(nvar).noalias() = wqr_.Q.topLeftCorner(nvar, nw) * target_.head(nw);
   }
-  p_.head(nvar) = corr_.head(nvar);
   if (nf == 0 || nk == 0) return;
-  // the objective on the free directions N = Q[:, nw:]: min ‖K N v − (d − K (w + corr))‖,
-  // minimum-norm v; K N is (K Q)[:, nw:], the reflectors applied to K from the right
-  tmp_.head(nvar) = w_.head(nvar) + corr_.head(nvar);
+  tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
   res_.head(nk) = d_.head(nk);
   res_.head(nk).noalias() -= K_.topLeftCorner(nk, nvar) * tmp_.head(nvar);
-  if (nw) {
-    KN_.topLeftCorner(nk, nvar) = K_.topLeftCorner(nk, nvar);
-    wqr_.apply_q_right(KN_.topLeftCorner(nk, nvar));
-    eq_ls_.factor(KN_.block(0, nw, nk, nf), s_.rank_tol);
-  } else {
-    eq_ls_.factor(K_.topLeftCorner(nk, nvar), s_.rank_tol);
-  }
-  const Index kr = eq_ls_.qr.rank;
-  if (kr == 0) return;
-  eq_ls_.solve_row_space(res_.head(nk), v_.head(kr));
-  eq_ls_.expand(v_.head(kr), tmp_.head(nf));
-  if (nw) {  // p += Q [0; v]
-    for (Index j = nf - 1; j >= 0; --j) tmp_[nw + j] = tmp_[j];  // overlapping: copied from the end
-    tmp_.head(nw).setZero();
-    wqr_.apply_q(tmp_.head(nvar));
-  }
-  p_.head(nvar) += tmp_.head(nvar);
+  eq_ls_.min_norm(wqr_.KQ.block(0, nw, nk, nf), res_.head(nk), s_.rank_tol, tmp_.head(nf));
+  p_.head(nvar).noalias() += wqr_.Q.block(0, nw, nvar, nf) * tmp_.head(nf);
 }
 
 }  // namespace wbqp

@@ -121,6 +121,28 @@ struct LeastSquares {
                       Eigen::Ref<VectorXd> u_out);
   /// z = Q [u; 0] (c,)
   void expand(const Eigen::Ref<const VectorXd>& u, Eigen::Ref<VectorXd> z);
+  /// The minimum-norm least-squares z (c,) of ‖B z − c‖: for a B with at least as many rows as
+  /// columns and full column rank one QR of B (B P = Q R); otherwise factor() and the row space.
+  void min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Ref<const VectorXd>& c, double rank_tol,
+                Eigen::Ref<VectorXd> z);
+};
+
+/// The QR factorisation of the working set's rows, G_Wᵀ = Q [R; 0], kept up to date as rows
+/// enter (a Householder reflection on Q's trailing columns) and leave (Givens rotations),
+/// with K Q alongside: the nullspace of W is Q[:, |W|:] and the objective on it K Q[:, |W|:],
+/// with no refactorisation per active-set iteration.
+struct WorkingSetQR {
+  MatrixXd Q, R, KQ;
+  VectorXd v, work;
+  Index nvar = 0, nk = 0, size = 0;
+
+  void reserve(Index max_vars, Index max_k);
+  void init(const Eigen::Ref<const MatrixXd>& K);  // W empty: Q = I, K Q = K
+  /// Add row g; false (and nothing changes) when its part outside the span of W's rows is ≤ tol.
+  bool add(const Eigen::Ref<const VectorXd>& g, double tol);
+  void remove(Index j);  // the j-th row of W (in the order added)
+  /// ‖Q[:, |W|:]ᵀ g‖: the part of g outside the span of W's rows
+  double outside(const Eigen::Ref<const VectorXd>& g);
 };
 
 /// The persistent solver: a workspace allocated on the first call (and when sizes grow),
@@ -211,9 +233,9 @@ class HierarchySolver {
   std::vector<Active> tmp_work_;
   std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
   static constexpr int kSkip = 9;
-  PivotedQR wqr_;              // of G_Wᵀ
-  MatrixXd T_, N_, KN_;
-  VectorXd res_, v_, tmp_;
+  WorkingSetQR wqr_;           // of G_Wᵀ, updated
+  MatrixXd N_;
+  VectorXd res_, v_, tmp_, tmp2_;
   LeastSquares eq_ls_;
   std::vector<std::vector<Active>> warm_;  // per level (and the final step): global rows and sides
 };
