@@ -552,7 +552,9 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
   // 2. the hard inequalities form the set 𝓘; if x₀ breaks them, phase 1 minimises their violation
   for (Index i = 0; i < hard.m_in; ++i)
     if (rows_[i].state == 0) rows_[i].state = 1;
+  bool phase1 = false;
   if (hard.m_in && !feasible_rows(x0, kAnyOwner, 1)) {
+    phase1 = true;
     for (Index i = 0; i < hard.m_in; ++i)
       if (rows_[i].state == 1) rows_[i].state = 0;
     if (!level_qp(-1, 0, 0.0, 0, out)) return infeasible("the search for a point of the hard rows did not converge");
@@ -579,7 +581,9 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       radius = std::min(radius, step_limit_[k]);
       ++k;
     }
-    if (k > 1 && rows > 0) {
+    // a step limit bounds the level's component of the whole x; phase 1 may have given x₀ one,
+    // which the merged block's step does not see: then the levels go one by one
+    if (k > 1 && rows > 0 && !(phase1 && radius < kInf)) {
       const Index e0 = level_eq0_[0];
       to_free(Aeq_.block(e0, 0, rows, n), M_.topLeftCorner(rows, r_));
       c_.head(rows) = beq_.segment(e0, rows);
