@@ -83,8 +83,23 @@ def test_backend_matches_reference(backend, family, references):
     _check_family(_solver(backend), references[family], *CLAIMS[backend])
 
 
-def test_default_is_native():
-    assert hqp.Solver().backend.name == "native"
+def test_default_is_auto():
+    assert hqp.Solver().backend.name == "auto"
+
+
+def test_auto_takes_each_path():
+    rng = np.random.default_rng(3)
+    n = 6
+    eq = [hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2)) for _ in range(2)]
+    loose = hqp.Level(C=np.eye(n), lower=-100 * np.ones(n), upper=100 * np.ones(n))
+    tight = hqp.Level(C=np.eye(n), lower=-1e-3 * np.ones(n), upper=1e-3 * np.ones(n))
+    mixed = eq + [hqp.Level(A=rng.normal(size=(1, n)), b=[1.0], C=rng.normal(size=(1, n)), lower=[5.0])]
+    assert hqp.solve(eq, loose).info["path"] == "least-squares"
+    assert hqp.solve(eq, tight).info["path"] == "daqp-hierarchical"
+    assert hqp.solve(mixed, tight).info["path"] == "nullspace"
+    for levels, hard in ((eq, loose), (eq, tight), (mixed, tight)):
+        x = reference(levels, hard, n)
+        assert lexicographic_ok(hqp.solve(levels, hard).costs, [lvl.cost(x) for lvl in levels])
 
 
 def test_native_takes_each_path():
@@ -396,15 +411,14 @@ def test_damping_on_the_qp_path_matches_the_least_squares_path():
     np.testing.assert_allclose(qp.x, lsq.x, atol=1e-7)
 
 
-def test_daqp_refuses_a_damped_level_and_the_default_solves_it_exactly():
+def test_daqp_refuses_a_damped_level_and_auto_does_not_route_to_it():
     levels = [hqp.Level(A=np.eye(2), b=np.ones(2), damping=0.1)]
     with pytest.raises(InvalidInput, match="cannot damp levels \\[1\\]"):
         hqp.solve(levels, backend="daqp")
     assert not exact_metric(levels)
     hard = hqp.Level(C=np.eye(2), lower=-0.5 * np.ones(2), upper=0.5 * np.ones(2), name="bounds")
-    sol = hqp.solve(levels, hard)  # a QP tick: the native active set, damped
-    assert sol.info["path"] == "active-set"
-    np.testing.assert_allclose(sol.x, hqp.solve(levels, hard, backend="nullspace").x, atol=1e-9)
+    sol = hqp.solve(levels, hard)  # a QP tick: the cascade, never DAQP's hierarchical mode
+    assert sol.info["path"] == "nullspace"
 
 
 @pytest.mark.parametrize("backend", ["default", "native", "cascade-proxqp"])

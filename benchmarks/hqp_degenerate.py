@@ -1,0 +1,106 @@
+"""The native backend on degenerate hierarchies (a benchmark, not yet a test: issue #9's fuzz kinds).
+
+    python -m benchmarks.hqp_degenerate [--seeds 4] [--instances 150]
+
+Rank-deficient and duplicated rows, row scales from 1e-8 to 1e8, nearly contradictory hard
+rows, damping and step limits. Prints, per run, the solves that failed (NoSolutionFound or
+InfeasibleHardConstraints: every instance is feasible), those lexicographically worse than
+``nullspace``, the worst hard-row violation (scaled by the row norms) and the active-set
+iterations (median, max).
+
+Each instance is feasible by construction. The native answer is checked against the Python
+cascade (``nullspace``, where it answers; the independent reference's QPs do not converge on
+these): it may never be lexicographically worse by more than 1e-6 relative. The hard rows hold
+(scaled by the row norms), feasible hard rows are never called infeasible, and no solve takes
+more than 10× the median of its run, counted in active-set iterations, not seconds, so that
+the test does not depend on the machine's load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from wbqp import hqp
+
+
+def degenerate(rng):
+    n = int(rng.integers(6, 16))
+    levels = []
+    for _ in range(int(rng.integers(2, 5))):
+        m = int(rng.integers(1, n + 2))
+        rank = int(rng.integers(1, m + 1))
+        A = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, n))
+        if m > 1 and rng.random() < 0.3:
+            A[-1] = A[0]  # a duplicated row
+        scale = 10.0 ** rng.uniform(-8, 8, size=(m, 1)) if rng.random() < 0.3 else np.ones((m, 1))
+        b = rng.normal(size=m) * 3
+        kw = {}
+        if rng.random() < 0.4:
+            mi = int(rng.integers(1, 4))
+            C = rng.normal(size=(mi, n)) * (10.0 ** rng.uniform(-8, 8, size=(mi, 1)) if rng.random() < 0.3 else 1.0)
+            kw = dict(C=C, lower=C @ rng.normal(size=n) + rng.uniform(0, 1, mi))
+        damping = float(rng.choice([0.0, 0.0, 0.1, 1.0]))
+        limit = float(rng.choice([np.inf, np.inf, 1.0, 0.3]))
+        levels.append(hqp.Level(A=scale * A, b=scale[:, 0] * b, damping=damping, step_limit=limit, **kw))
+    bound = float(rng.choice([0.05, 0.5, 5.0]))
+    C = np.eye(n)
+    lower, upper = -bound * np.ones(n), bound * np.ones(n)
+    if rng.random() < 0.3:  # a nearly contradictory pair: x0 ≥ c and x0 ≤ c + 1e-9, scaled
+        s = 10.0 ** rng.uniform(-8, 8)
+        c = rng.uniform(-bound / 2, bound / 2)
+        C = np.vstack([C, s * np.eye(n)[:1], -s * np.eye(n)[:1]])
+        lower = np.concatenate([lower, [s * c], [-s * (c + 1e-9)]])
+        upper = np.concatenate([upper, [np.inf, np.inf]])
+    return levels, hqp.Level(C=C, lower=lower, upper=upper, name="bounds")
+
+
+def _no_worse(costs, other, rtol=1e-6):
+    """costs is not lexicographically worse than other beyond rtol (better is fine)."""
+    for f, g in zip(costs, other):
+        if f > g + rtol * max(1.0, g):
+            return False
+        if f < g - rtol * max(1.0, g):
+            return True
+    return True
+
+
+def run(count: int, seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    solver = hqp.Solver("native")
+    failed, worse, viol, iterations = [], [], 0.0, []
+    for i in range(count):
+        levels, hard = degenerate(rng)
+        try:
+            sol = solver.solve(levels, hard)
+        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints) as exc:
+            failed.append((i, type(exc).__name__))
+            continue
+        iterations.append(sol.info["iterations"])
+        norms = np.linalg.norm(hard.C, axis=1)
+        viol = max(viol, float(np.max(np.maximum(hard.lower - hard.C @ sol.x, 0) / norms)))
+        try:
+            other = hqp.Solver("nullspace").solve(levels, hard)
+        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+            continue
+        if not _no_worse(sol.costs, other.costs):
+            worse.append(i)
+    it = np.asarray(iterations)
+    return {"seed": seed, "instances": count, "failed": failed, "worse_than_nullspace": worse,
+            "worst_scaled_hard_violation": viol, "iterations_median": float(np.median(it)), "iterations_max": int(it.max())}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--instances", type=int, default=150)
+    args = parser.parse_args()
+    for seed in range(args.seeds):
+        print(run(args.instances, seed), flush=True)
+
+
+if __name__ == "__main__":
+    main()
