@@ -900,6 +900,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     set_work(prev_work_);
   }
 
+  const double knorm = nk ? K_.topLeftCorner(nk, nvar).cwiseAbs().maxCoeff() : 0.0;
   const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;
   bool converged = false;
   // Degenerate steps (length 0: a row active at w but not in W blocks at once) can cycle.
@@ -980,7 +981,11 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     res_.head(nk) = -d_.head(nk);
     res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
     grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
-    const double gscale = std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
+    // a multiplier below the round-off of the gradient Kᵀ(K w − d) says nothing about its sign:
+    // with rows of norm 1e9 that round-off reaches 1e2 (seen on the degenerate benchmark)
+    const double gnoise = 10.0 * static_cast<double>(nk) * 2.2e-16 * knorm *
+                          (knorm * w_.head(nvar).cwiseAbs().maxCoeff() + d_.head(nk).cwiseAbs().maxCoeff());
+    const double gscale = std::max({grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300, gnoise * 1e9});
     const Index kw = wqr_.size;
     nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
     wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
