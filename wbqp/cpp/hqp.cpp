@@ -323,12 +323,10 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(gq_p_, nc);
   grow(target_, R + 1);
   grow(nu_, R + 1);
-  grow(corr_, R);
   cand_.reserve(nc);
   in_w_.reserve(nc);
   skipped_.reserve(nc);
   work_.reserve(R + 1);
-  tmp_work_.reserve(R + 1);
   wqr_.reserve(R, nk);
   grow(N_, R, R);
   grow(res_, nk);

@@ -226,11 +226,10 @@ class HierarchySolver {
   MatrixXd K_;                 // objective rows (nk × nvar): ‖K w − d‖²
   VectorXd d_;
   MatrixXd Gq_;                // candidate constraint rows (nc × nvar)
-  VectorXd loq_, hiq_, w_, p_, grad_, gq_w_, gq_p_, target_, nu_, corr_;
+  VectorXd loq_, hiq_, w_, p_, grad_, gq_w_, gq_p_, target_, nu_;
   std::vector<int> cand_;      // global row of each candidate
   std::vector<int> in_w_;      // per candidate: 0 not in W, else side code + 2
   std::vector<Active> work_;   // the working set (candidate indices)
-  std::vector<Active> tmp_work_;
   std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
   static constexpr int kSkip = 9;
   WorkingSetQR wqr_;           // of G_Wᵀ, updated

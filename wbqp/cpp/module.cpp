@@ -30,7 +30,7 @@ OutArray to_numpy(const wbqp::VectorXd& v) {
   return OutArray(data, {static_cast<size_t>(v.size())}, owner);
 }
 
-const double* matrix(nb::handle h, Index rows_expected, Index n, Index* rows, const char* what) {
+const double* matrix(nb::handle h, Index n, Index* rows, const char* what) {
   if (h.is_none()) {
     *rows = 0;
     return nullptr;
@@ -38,7 +38,6 @@ const double* matrix(nb::handle h, Index rows_expected, Index n, Index* rows, co
   Array2 a = nb::cast<Array2>(h, false);
   if (static_cast<Index>(a.shape(1)) != n) throw nb::value_error(what);
   *rows = static_cast<Index>(a.shape(0));
-  (void)rows_expected;
   return a.data();
 }
 
@@ -53,9 +52,9 @@ const double* vector(nb::handle h, Index size, const char* what) {
 void fill(wbqp::LevelView& v, nb::handle level, Index n) {
   nb::tuple t = nb::borrow<nb::tuple>(level);
   if (t.size() != 8) throw nb::value_error("a level is (A, b, C, lower, upper, weights, damping, step_limit)");
-  v.A = matrix(t[0], -1, n, &v.m_eq, "A must have n columns");
+  v.A = matrix(t[0], n, &v.m_eq, "A must have n columns");
   v.b = vector(t[1], v.m_eq, "b must have A's rows");
-  v.C = matrix(t[2], -1, n, &v.m_in, "C must have n columns");
+  v.C = matrix(t[2], n, &v.m_in, "C must have n columns");
   v.lower = vector(t[3], v.m_in, "lower must have C's rows");
   v.upper = vector(t[4], v.m_in, "upper must have C's rows");
   v.weights = vector(t[5], v.m_eq + v.m_in, "weights must have one entry per row");

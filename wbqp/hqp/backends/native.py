@@ -74,11 +74,7 @@ class NativeBackend(Backend):
         self.core.reset()
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
-        x, status, info = self.solve_with_costs(levels, hard, n)
-        return x, status, info
-
-    def solve_with_costs(self, levels: list[Level], hard: Level | None, n: int):
-        """(x, status, info) with ``info["costs"]`` (p,) f_k(x) computed in C++ and ``info["hard_violation"]``."""
+        """(x, status, info), with ``info["costs"]`` (p,) f_k(x) and ``info["hard_violation"]`` computed in C++."""
         try:
             code, x, costs, viol, failed, partial, lsq, info, message = self.core.solve(
                 n, None if hard is None else _pack(hard), [_pack(lvl) for lvl in levels])
