@@ -87,30 +87,25 @@ def test_default_is_auto():
     assert hqp.Solver().backend.name == "auto"
 
 
-def test_auto_takes_each_path():
+def _path_cases():
+    """Equality levels under loose and tight bounds, and a mixed level under tight ones (n = 6)."""
     rng = np.random.default_rng(3)
     n = 6
     eq = [hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2)) for _ in range(2)]
     loose = hqp.Level(C=np.eye(n), lower=-100 * np.ones(n), upper=100 * np.ones(n))
     tight = hqp.Level(C=np.eye(n), lower=-1e-3 * np.ones(n), upper=1e-3 * np.ones(n))
     mixed = eq + [hqp.Level(A=rng.normal(size=(1, n)), b=[1.0], C=rng.normal(size=(1, n)), lower=[5.0])]
-    assert hqp.solve(eq, loose).info["path"] == "least-squares"
-    assert hqp.solve(eq, tight).info["path"] == "daqp-hierarchical"
-    assert hqp.solve(mixed, tight).info["path"] == "nullspace"
-    for levels, hard in ((eq, loose), (eq, tight), (mixed, tight)):
-        x = reference(levels, hard, n)
-        assert lexicographic_ok(hqp.solve(levels, hard).costs, [lvl.cost(x) for lvl in levels])
+    return n, [(eq, loose), (eq, tight), (mixed, tight)]
 
 
-def test_native_takes_each_path():
-    rng = np.random.default_rng(3)
-    n = 6
-    eq = [hqp.Level(A=rng.normal(size=(2, n)), b=rng.normal(size=2)) for _ in range(2)]
-    loose = hqp.Level(C=np.eye(n), lower=-100 * np.ones(n), upper=100 * np.ones(n))
-    tight = hqp.Level(C=np.eye(n), lower=-1e-3 * np.ones(n), upper=1e-3 * np.ones(n))
-    mixed = eq + [hqp.Level(A=rng.normal(size=(1, n)), b=[1.0], C=rng.normal(size=(1, n)), lower=[5.0])]
-    for levels, hard, path in ((eq, loose, "least-squares"), (eq, tight, "active-set"), (mixed, tight, "active-set")):
-        sol = hqp.solve(levels, hard, backend="native")
+@pytest.mark.parametrize("backend, paths", [
+    ("auto", ["least-squares", "daqp-hierarchical", "nullspace"]),
+    ("native", ["least-squares", "active-set", "active-set"]),
+])
+def test_each_path_is_taken_and_exact(backend, paths):
+    n, cases = _path_cases()
+    for (levels, hard), path in zip(cases, paths):
+        sol = hqp.solve(levels, hard, backend=backend)
         assert sol.info["path"] == path
         x = reference(levels, hard, n)
         assert lexicographic_ok(sol.costs, [lvl.cost(x) for lvl in levels])
