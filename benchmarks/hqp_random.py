@@ -34,7 +34,7 @@ from wbqp import hqp  # noqa: E402
 
 SIZES = (12, 6, 12, 39)
 N = 45
-BACKENDS = ["default", "nullspace", "daqp", "cascade-proxqp", "cascade-daqp", "weighted"]
+BACKENDS = ["default", "native", "nullspace", "daqp", "nullspace-proxqp", "cascade-proxqp", "cascade-daqp", "cascade-quadprog", "weighted"]
 
 
 def instance(rng, case: str):

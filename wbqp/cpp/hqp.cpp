@@ -567,7 +567,6 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
   }
 
   // 3. the levels
-  bool any_qp = false;
   Index prefix_done = 0;
   {
     // the first undamped equality-only levels that fit in the free coordinates, as one block:
@@ -671,7 +670,6 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       TRACE("after level %d least squares: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
       continue;
     }
-    any_qp = true;
     if (!level_qp(k, me, lam, k_rank, out)) {
       out.code = kLevelFailed;
       out.failed_level = k + 1;
@@ -728,7 +726,6 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
       x0 = xtry_.head(n);
     } else {
-      any_qp = true;
       if (level_qp(p, 0, 0.0, 0, out)) {
         add_free_step(w_.head(r_), x0);
       } else {
@@ -739,7 +736,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
   out.x = x0;
   for (int j = 0; j < p; ++j) out.costs[j] = level_cost(j, out.x);
   out.hard_violation = hard_violation(out.x);
-  out.least_squares = !any_qp;
+  out.least_squares = out.qp_levels == 0;  // phase 1 and the final step count too
 }
 
 // ------------------------------------------------------------------ the level QP
@@ -837,7 +834,6 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
   auto side_ok = [&](Index c, int side) {
     return (side <= 0 && std::isfinite(loq_[c])) || (side >= 0 && std::isfinite(hiq_[c]));
   };
-  auto target = [&](Index c, int side) { return side > 0 ? hiq_[c] : loq_[c]; };
   auto try_add = [&](Index c, int side) {
     // rows are unit vectors in x: a row whose part outside W's span is below 1e-9 depends on W
     // (or was made constant by the levels above) and would only bring round-off into the steps

@@ -77,7 +77,7 @@ struct Result {
   double hard_violation = 0.0;  // max raw violation of the hard rows at x
   int iterations = 0;       // active-set iterations, all levels
   int qp_levels = 0;        // levels (and the final step) that needed the active set
-  bool least_squares = false;  // true: no level needed the active set
+  bool least_squares = false;  // true: nothing needed the active set (qp_levels == 0)
   bool minimum_norm = true;
   std::string message;
 };

@@ -1,4 +1,4 @@
-"""The native backend (``native``, and ``default``): the hierarchy solved in C++ (``wbqp._core``).
+"""The native backend (``native``): the hierarchy solved in C++ (``wbqp._core``); ``default`` is to move to it.
 
 The same problem, metric and guarantees as the exact Python backends (docs/hqp.md): strict
 priorities, levels with equality and inequality rows and weights, hard rows, damping and
