@@ -41,7 +41,7 @@ void PivotedQR::reserve(Index max_rows, Index max_cols) {
   if (perm.size() < max_cols) perm.resize(max_cols);
 }
 
-void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot) {
+void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot, const Index* block_ends) {
   rows = m.rows();
   cols = m.cols();
   a.topLeftCorner(rows, cols) = m;
@@ -53,14 +53,19 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
   }
   rank = 0;
   double r00 = 0.0;
+  Index block_start = 0, block_end = block_ends ? *block_ends : cols;
   for (Index j = 0; j < kmax; ++j) {
+    while (block_ends && j == block_end) {  // the next block: its own pivots and its own largest one
+      block_start = j;
+      block_end = *++block_ends;
+    }
     Index p = j;
     if (pivot) {
-      for (Index c = j + 1; c < cols; ++c)
+      for (Index c = j + 1; c < block_end; ++c)
         if (norms[c] > norms[p]) p = c;
     }
     const double cn = A.col(p).tail(rows - j).norm();
-    if (j == 0) r00 = cn;
+    if (j == block_start) r00 = cn;
     if (!(cn > rank_tol * r00) || cn == 0.0) break;
     if (p != j) {
       A.col(j).swap(A.col(p));
@@ -91,13 +96,13 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
   }
 }
 
-void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol) {
+void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends) {
   // the transpose copied first, so that compute() sees a plain block
   grow(a, m.cols(), m.rows());
   rows = m.cols();
   cols = m.rows();
   a.topLeftCorner(rows, cols) = m.transpose();
-  compute(a.topLeftCorner(rows, cols), rank_tol, true);
+  compute(a.topLeftCorner(rows, cols), rank_tol, true, block_ends);
 }
 
 void PivotedQR::apply_qt(Eigen::Ref<MatrixXd> v) const {
@@ -106,14 +111,14 @@ void PivotedQR::apply_qt(Eigen::Ref<MatrixXd> v) const {
                                                      const_cast<double*>(work.data()));
 }
 
-void PivotedQR::apply_q(Eigen::Ref<MatrixXd> v) const {
-  for (Index j = rank - 1; j >= 0; --j)
+void PivotedQR::apply_q(Eigen::Ref<MatrixXd> v, Index count) const {
+  for (Index j = (count >= 0 ? count : rank) - 1; j >= 0; --j)
     v.bottomRows(rows - j).applyHouseholderOnTheLeft(a.col(j).segment(j + 1, rows - j - 1), tau[j],
                                                      const_cast<double*>(work.data()));
 }
 
-void PivotedQR::apply_q_right(Eigen::Ref<MatrixXd> z) const {
-  for (Index j = 0; j < rank; ++j)
+void PivotedQR::apply_q_right(Eigen::Ref<MatrixXd> z, Index count) const {
+  for (Index j = 0; j < (count >= 0 ? count : rank); ++j)
     z.rightCols(rows - j).applyHouseholderOnTheRight(a.col(j).segment(j + 1, rows - j - 1), tau[j],
                                                      const_cast<double*>(work.data()));
 }
@@ -131,8 +136,8 @@ void LeastSquares::reserve(Index max_rows, Index max_cols) {
   grow(w, big);
 }
 
-void LeastSquares::factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol) {
-  qr.compute_transpose(B, rank_tol);
+void LeastSquares::factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends) {
+  qr.compute_transpose(B, rank_tol, block_ends);
 }
 
 void LeastSquares::solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out) {
@@ -310,6 +315,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(off_, std::max(me, N) + 1);
   ls_.reserve(std::max(me, N) + 1, N + 1);
   fqr_.reserve(N + 1, std::max(me, N) + cap_lvl_in_ + 1);
+  kqr_.reserve(std::max(me, N) + 1, N + 1);
   grow(F_, std::max(me, N) + cap_lvl_in_ + 1, N + 1);
   grow(K_, nk, R);
   grow(d_, nk);
@@ -333,6 +339,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(v_, std::max(nk, R));
   eq_ls_.reserve(std::max(nk, R), R);
   level_row0_.reserve(levels.size() + 1);
+  block_ends_.reserve(levels.size() + 1);
   level_rows_.reserve(levels.size() + 1);
   level_eq0_.reserve(levels.size() + 1);
   level_eqn_.reserve(levels.size() + 1);
@@ -343,7 +350,11 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(gx_, cap_rows_ + 1);
   grow(tmp_, std::max(R, nk) + 1);
   grow(tmp2_, R + 1);
-  if (warm_.size() < levels.size() + 2) warm_.resize(levels.size() + 2);
+  if (warm_.size() < levels.size() + 2) {
+    warm_.resize(levels.size() + 2);
+    warm_fails_.resize(levels.size() + 2, 0);
+    warm_skip_.resize(levels.size() + 2, 0);
+  }
   for (auto& w : warm_) w.reserve(R + 1);
   cap_levels_ = std::max<Index>(cap_levels_, static_cast<Index>(levels.size()));
   prev_work_.reserve(R + 1);
@@ -435,25 +446,25 @@ bool HierarchySolver::feasible_rows(const Eigen::Ref<const VectorXd>& x, int own
   return true;
 }
 
-void HierarchySolver::shrink_basis(const PivotedQR& qr) {
-  // Z ← Z·Q[:, rank:], Q the reflectors of a factorisation of the frozen rows' transpose:
-  // by forming Q[:, rank:] (then one product), or by applying the reflectors to Z from the
-  // right, whichever costs fewer flops
-  const Index k = qr.rank, n = n_, nf = r_ - k;
+void HierarchySolver::shrink_basis(const PivotedQR& qr, Index count) {
+  // Z ← Z·Q[:, k:], Q the first k reflectors of a factorisation of the frozen rows' transpose
+  // (k = count, or its rank): by forming Q[:, k:] (then one product), or by applying the
+  // reflectors to Z from the right, whichever costs fewer flops
+  const Index k = count >= 0 ? count : qr.rank, n = n_, nf = r_ - k;
   if (k == 0) return;
   const bool form = z_identity_ || (k * nf + n * nf) < n * k;
   if (form) {
     auto Q2 = (z_identity_ ? Z_ : Zalt_).topLeftCorner(r_, nf);
     Q2.setZero();
     Q2.bottomRows(nf).setIdentity();
-    qr.apply_q(Q2);
+    qr.apply_q(Q2, k);
     if (!z_identity_) {
       Zalt2_.topLeftCorner(n, nf).noalias() = Z_.topLeftCorner(n, r_) * Q2;
       Z_.swap(Zalt2_);
     }
     z_identity_ = false;
   } else {
-    qr.apply_q_right(Z_.topLeftCorner(n, r_));
+    qr.apply_q_right(Z_.topLeftCorner(n, r_), k);
     for (Index j = 0; j < nf; ++j) Z_.col(j).head(n) = Z_.col(k + j).head(n);
   }
   r_ = nf;
@@ -555,7 +566,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     phase1 = true;
     for (Index i = 0; i < hard.m_in; ++i)
       if (rows_[i].state == 1) rows_[i].state = 0;
-    if (!level_qp(-1, 0, 0.0, 0, out)) return infeasible("the search for a point of the hard rows did not converge");
+    if (!level_qp(-1, 0, 0.0, 0, false, out)) return infeasible("the search for a point of the hard rows did not converge");
     add_free_step(w_.head(r_), x0);
     gx_.head(hard.m_in).noalias() = G_.topLeftCorner(hard.m_in, n) * x0;
     for (Index i = 0; i < hard.m_in; ++i) {
@@ -581,22 +592,42 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     // a step limit bounds the level's component of the whole x; phase 1 may have given x₀ one,
     // which the merged block's step does not see: then the levels go one by one
     if (k > 1 && rows > 0 && !(phase1 && radius < kInf)) {
+      // one QR of the block's transpose, pivoting within each level's rows: its first s_j
+      // reflectors factor levels 1..j as the cascade would, and the forward substitution's
+      // first s_j entries are their least-squares step, so every prefix is read off it
+      block_ends_.clear();
+      for (int j = 0; j < k; ++j) block_ends_.push_back((j ? block_ends_.back() : 0) + level_eqn_[j]);
       const Index e0 = level_eq0_[0];
       to_free(Aeq_.block(e0, 0, rows, n), M_.topLeftCorner(rows, r_));
       c_.head(rows) = beq_.segment(e0, rows);
       c_.head(rows).noalias() -= Aeq_.block(e0, 0, rows, n) * x0;
-      ls_.factor(M_.topLeftCorner(rows, r_), s_.rank_tol);
+      ls_.factor(M_.topLeftCorner(rows, r_), s_.rank_tol, block_ends_.data());
       if (ls_.qr.rank == rows) {
         ls_.solve_row_space(c_.head(rows), u_.head(rows));
-        if (u_.head(rows).squaredNorm() <= radius * radius) {
-          ls_.expand(u_.head(rows), z_.head(r_));
+        // the levels 1..j's point, if it keeps 𝓘 and their step limits
+        auto prefix_holds = [&](int j) {
+          const Index sj = block_ends_[j - 1];
+          double lim = kInf;
+          for (int i = 0; i < j; ++i) lim = std::min(lim, step_limit_[i]);
+          if (u_.head(sj).squaredNorm() > lim * lim) return false;
+          off_.head(rows).setZero();
+          off_.head(sj) = u_.head(sj);
+          ls_.expand(off_.head(rows), z_.head(r_));
           xtry_.head(n) = x0;
           add_free_step(z_.head(r_), xtry_.head(n));
-          if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
-            x0 = xtry_.head(n);
-            shrink_basis(ls_.qr);
-            prefix_done = k;
-          }
+          return feasible_rows(xtry_.head(n), kAnyOwner, 1);
+        };
+        int done = 0;
+        if (prefix_holds(k)) {
+          done = k;
+        } else {
+          while (done + 1 < k && prefix_holds(done + 1)) ++done;
+          if (done) prefix_holds(done);  // xtry_ ← its point
+        }
+        if (done) {
+          x0 = xtry_.head(n);
+          shrink_basis(ls_.qr, block_ends_[done - 1]);
+          prefix_done = done;
         }
       }
     }
@@ -670,7 +701,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       TRACE("after level %d least squares: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
       continue;
     }
-    if (!level_qp(k, me, lam, k_rank, out)) {
+    if (!level_qp(k, me, lam, k_rank, fills_free, out)) {
       out.code = kLevelFailed;
       out.failed_level = k + 1;
       out.partial = x0;
@@ -726,7 +757,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
       x0 = xtry_.head(n);
     } else {
-      if (level_qp(p, 0, 0.0, 0, out)) {
+      if (level_qp(p, 0, 0.0, 0, false, out)) {
         add_free_step(w_.head(r_), x0);
       } else {
         out.minimum_norm = false;  // x₀ is optimal for every level; only the regularisation is missing
@@ -749,7 +780,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
 // (which joins W), and at a minimiser drops the row whose multiplier has the wrong sign.
 // The objective is only semi-definite; the least-squares step of a working set is still
 // well defined and the objective falls strictly on every non-degenerate step.
-bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Result& out) {
+bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bool m_factored, Result& out) {
   ++out.qp_levels;
   const Index r = r_, n = n_;
   const bool final_step = level == static_cast<int>(level_eqn_.size());
@@ -772,10 +803,30 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     nk = r;
   } else {
     if (me) {
-      K_.topLeftCorner(me, r) = M_.topLeftCorner(me, r);
-      K_.block(0, r, me, m).setZero();
-      d_.head(me) = c_.head(me);
-      nk = me;
+      // more rows than free coordinates: M P = Q [R; 0] with all r columns reduced, and
+      // ‖M y − c‖² = ‖R Pᵀ y − (Qᵀc)[:r]‖² + ‖(Qᵀc)[r:]‖²: the same QP on r rows instead of me
+      const PivotedQR* mq = nullptr;
+      if (me > r) {
+        if (m_factored) {
+          mq = &ls_.qr2;  // the posture shortcut's QR of M, of rank r
+        } else {
+          kqr_.compute(M_.topLeftCorner(me, r), 0.0, true);  // rank_tol 0: stops only at an exactly zero block
+          if (kqr_.rank == r) mq = &kqr_;
+        }
+      }
+      if (mq) {
+        K_.topLeftCorner(r, nvar).setZero();
+        for (Index j = 0; j < r; ++j) K_.col(mq->perm[j]).head(j + 1) = mq->a.col(j).head(j + 1);
+        v_.head(me) = c_.head(me);
+        mq->apply_qt(v_.head(me));
+        d_.head(r) = v_.head(r);
+        nk = r;
+      } else {
+        K_.topLeftCorner(me, r) = M_.topLeftCorner(me, r);
+        K_.block(0, r, me, m).setZero();
+        d_.head(me) = c_.head(me);
+        nk = me;
+      }
     }
     if (m) {
       K_.block(nk, 0, m, r).setZero();
@@ -869,30 +920,37 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, Re
     return true;
   };
 
-  // initial working set: the last solve's at this level, if its point is feasible; else the rows
-  // the level above left active (they are active at w = 0); else none
-  std::vector<Active>& warm = warm_[level + 1];
+  // initial working set: the last solve's at this level, if its equality-constrained point is
+  // feasible (not tried for 2^f − 1 calls after f failures in a row, f ≤ 4, so that unrelated
+  // consecutive problems do not pay for it every time); else the rows the level above left
+  // active (they are active at w = 0)
+  auto try_start = [&](const std::vector<Active>& from) {
+    set_work(from);
+    if (work_.empty()) return false;
+    eqp_step(nvar, nk);
+    tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
+    if (feasible_all(tmp_.head(nvar))) {
+      w_.head(nvar) = tmp_.head(nvar);
+      return true;
+    }
+    clear_work();
+    return false;
+  };
+  const size_t slot = static_cast<size_t>(level + 1);
+  std::vector<Active>& warm = warm_[slot];
   bool started = false;
   wqr_.init(K_.topLeftCorner(nk, nvar));
   work_.clear();
   if (!warm.empty()) {
-    set_work(warm);
-    if (!work_.empty()) {
-      eqp_step(nvar, nk);
-      tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
-      if (feasible_all(tmp_.head(nvar))) {
-        w_.head(nvar) = tmp_.head(nvar);
-        started = true;
-      } else {
-        clear_work();
-      }
+    if (warm_skip_[slot] > 0) {
+      --warm_skip_[slot];
+    } else {
+      started = try_start(warm);
+      warm_fails_[slot] = started ? 0 : std::min(warm_fails_[slot] + 1, 4);
+      warm_skip_[slot] = (1 << warm_fails_[slot]) - 1;
     }
   }
-  if (!started) {
-    // rows active at w = 0 from the level above (all hold with equality there)
-    for (const Active& a : work_) in_w_[a.row] = 0;
-    set_work(prev_work_);
-  }
+  if (!started) set_work(prev_work_);
 
   const double knorm = nk ? K_.topLeftCorner(nk, nvar).cwiseAbs().maxCoeff() : 0.0;
   const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;

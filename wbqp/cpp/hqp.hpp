@@ -27,6 +27,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -92,14 +93,18 @@ struct PivotedQR {
 
   void reserve(Index max_rows, Index max_cols);
   /// Factor m (copied into the buffer); `pivot = false` keeps the column order (full column rank expected).
-  void compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot = true);
+  /// `block_ends` (ascending, the last = cols): columns pivot only within their block, and each
+  /// block's rank is judged against its own largest pivot: the first reflectors of a block
+  /// then factor it in the nullspace of the blocks before it, as if it were factored alone.
+  void compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot = true,
+               const Index* block_ends = nullptr);
   /// Factor the transpose of m.
-  void compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol);
+  void compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends = nullptr);
   /// v ← Qᵀ v or Q v (v: rows × k).
   void apply_qt(Eigen::Ref<MatrixXd> v) const;
-  void apply_q(Eigen::Ref<MatrixXd> v) const;
+  void apply_q(Eigen::Ref<MatrixXd> v, Index count = -1) const;  // the first `count` reflectors (−1: rank)
   /// z ← z·Q (z: k × rows).
-  void apply_q_right(Eigen::Ref<MatrixXd> z) const;
+  void apply_q_right(Eigen::Ref<MatrixXd> z, Index count = -1) const;
 };
 
 /// Minimum-norm least squares of a (m × c) block, with its nullspace, by one transposed QR:
@@ -113,7 +118,7 @@ struct LeastSquares {
 
   void reserve(Index max_rows, Index max_cols);
   /// Factor B (m × c).
-  void factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol);
+  void factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends = nullptr);
   /// u (rank) with B Q₁ u = P R[:k]ᵀ u ≈ c in the least-squares sense; returns false if rank 0.
   void solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out);
   /// argmin ‖R[:k]ᵀu − Pᵀc‖² + λ'²‖u‖², λ' ≥ λ the smallest with ‖u‖ ≤ radius (Moré–Sorensen).
@@ -158,6 +163,8 @@ class HierarchySolver {
   /// Forget the kept active sets (the next solve starts cold).
   void reset() {
     for (auto& w : warm_) w.clear();  // the vectors keep their capacity
+    std::fill(warm_fails_.begin(), warm_fails_.end(), 0);
+    std::fill(warm_skip_.begin(), warm_skip_.end(), 0);
   }
   const Settings& settings() const { return s_; }
 
@@ -178,12 +185,13 @@ class HierarchySolver {
   void load(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
   // every row with this state (and owner, unless kAnyOwner) holds at x within feas_tol
   bool feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state);
-  void shrink_basis(const PivotedQR& qr);  // Z ← (Z Q)[:, rank:]
+  void shrink_basis(const PivotedQR& qr, Index count = -1);  // Z ← (Z Q)[:, k:], k = count or the rank
   void to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> out) const;  // rows·Z
   void add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const;  // x += Z y
   // The active-set QP of one level (−1: phase 1 on the hard rows, p: the final minimum-norm
   // step) in (y, s); its solution in w_. Returns false when the iterations do not converge.
-  bool level_qp(int level, Index me, double lam, Index k_rank, Result& out);
+  // m_factored: ls_.qr2 holds a pivoted QR of the level's M of full column rank.
+  bool level_qp(int level, Index me, double lam, Index k_rank, bool m_factored, Result& out);
   void eqp_step(Index nvar, Index nk);
   double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
   double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
@@ -199,6 +207,7 @@ class HierarchySolver {
   MatrixXd Aeq_;               // the equality rows of all levels, weighted (m × n)
   VectorXd beq_;
   std::vector<Index> level_eq0_, level_eqn_;
+  std::vector<Index> block_ends_;  // the merged prefix's level boundaries (rows)
   std::vector<double> damping_, step_limit_;
   bool hard_zero_infeasible_ = false;
   LevelView raw_hard_;         // the caller's hard rows, for the raw violation
@@ -236,7 +245,9 @@ class HierarchySolver {
   MatrixXd N_;
   VectorXd res_, v_, tmp_, tmp2_;
   LeastSquares eq_ls_;
+  PivotedQR kqr_;              // M's rows compressed to r (level_qp)
   std::vector<std::vector<Active>> warm_;  // per level (and the final step): global rows and sides
+  std::vector<int> warm_fails_, warm_skip_;  // per slot: failed warm starts in a row, calls to skip
 };
 
 }  // namespace wbqp

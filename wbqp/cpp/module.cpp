@@ -11,6 +11,8 @@
 
 #include <pinocchio/config.hpp>
 #include <Eigen/Core>
+#include <string>
+#include <vector>
 
 #include "hqp.hpp"
 
@@ -19,8 +21,6 @@ using wbqp::Index;
 
 namespace {
 
-using Array2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using OutArray = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
 
 OutArray to_numpy(const wbqp::VectorXd& v) {
@@ -30,34 +30,64 @@ OutArray to_numpy(const wbqp::VectorXd& v) {
   return OutArray(data, {static_cast<size_t>(v.size())}, owner);
 }
 
-const double* matrix(nb::handle h, Index n, Index* rows, const char* what) {
+// Arrays are read through the buffer protocol (about 0.1 µs each, against about 1 µs for an
+// nb::ndarray import); the views stay held until the solve returns.
+class Buffers {
+ public:
+  ~Buffers() { release(); }
+  void reserve(size_t count) { held_.reserve(count); }  // no reallocation while views are held
+  void release() {
+    for (Py_buffer& b : held_) PyBuffer_Release(&b);
+    held_.clear();
+  }
+  // a float64, C-contiguous array of `ndim` dimensions, or throws
+  const double* get(nb::handle h, int ndim, Py_ssize_t* shape, const char* what) {
+    held_.emplace_back();
+    Py_buffer& b = held_.back();
+    if (PyObject_GetBuffer(h.ptr(), &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) {
+      held_.pop_back();
+      PyErr_Clear();
+      throw nb::type_error(what);
+    }
+    if (b.ndim != ndim || b.itemsize != 8 || !b.format || std::string(b.format) != "d") throw nb::type_error(what);
+    for (int i = 0; i < ndim; ++i) shape[i] = b.shape[i];
+    return static_cast<const double*>(b.buf);
+  }
+
+ private:
+  std::vector<Py_buffer> held_;
+};
+
+const double* matrix(Buffers& bufs, nb::handle h, Index n, Index* rows, const char* what) {
   if (h.is_none()) {
     *rows = 0;
     return nullptr;
   }
-  Array2 a = nb::cast<Array2>(h, false);
-  if (static_cast<Index>(a.shape(1)) != n) throw nb::value_error(what);
-  *rows = static_cast<Index>(a.shape(0));
-  return a.data();
+  Py_ssize_t shape[2];
+  const double* data = bufs.get(h, 2, shape, "a matrix must be a 2-d float64 C-contiguous array");
+  if (static_cast<Index>(shape[1]) != n) throw nb::value_error(what);
+  *rows = static_cast<Index>(shape[0]);
+  return data;
 }
 
-const double* vector(nb::handle h, Index size, const char* what) {
+const double* vector(Buffers& bufs, nb::handle h, Index size, const char* what) {
   if (h.is_none()) return nullptr;
-  Array1 a = nb::cast<Array1>(h, false);
-  if (static_cast<Index>(a.shape(0)) != size) throw nb::value_error(what);
-  return a.data();
+  Py_ssize_t shape[1];
+  const double* data = bufs.get(h, 1, shape, "a vector must be a 1-d float64 C-contiguous array");
+  if (static_cast<Index>(shape[0]) != size) throw nb::value_error(what);
+  return data;
 }
 
 // (A, b, C, lower, upper, weights, damping, step_limit): arrays float64, C-contiguous, or None
-void fill(wbqp::LevelView& v, nb::handle level, Index n) {
+void fill(Buffers& bufs, wbqp::LevelView& v, nb::handle level, Index n) {
   nb::tuple t = nb::borrow<nb::tuple>(level);
   if (t.size() != 8) throw nb::value_error("a level is (A, b, C, lower, upper, weights, damping, step_limit)");
-  v.A = matrix(t[0], n, &v.m_eq, "A must have n columns");
-  v.b = vector(t[1], v.m_eq, "b must have A's rows");
-  v.C = matrix(t[2], n, &v.m_in, "C must have n columns");
-  v.lower = vector(t[3], v.m_in, "lower must have C's rows");
-  v.upper = vector(t[4], v.m_in, "upper must have C's rows");
-  v.weights = vector(t[5], v.m_eq + v.m_in, "weights must have one entry per row");
+  v.A = matrix(bufs, t[0], n, &v.m_eq, "A must have n columns");
+  v.b = vector(bufs, t[1], v.m_eq, "b must have A's rows");
+  v.C = matrix(bufs, t[2], n, &v.m_in, "C must have n columns");
+  v.lower = vector(bufs, t[3], v.m_in, "lower must have C's rows");
+  v.upper = vector(bufs, t[4], v.m_in, "upper must have C's rows");
+  v.weights = vector(bufs, t[5], v.m_eq + v.m_in, "weights must have one entry per row");
   v.damping = nb::cast<double>(t[6]);
   v.step_limit = nb::cast<double>(t[7]);
 }
@@ -65,19 +95,25 @@ void fill(wbqp::LevelView& v, nb::handle level, Index n) {
 struct Solver {
   wbqp::HierarchySolver solver;
   std::vector<wbqp::LevelView> views;
+  Buffers buffers;
   wbqp::Result result;
 
   explicit Solver(const wbqp::Settings& s) : solver(s) {}
 
   nb::tuple solve(Index n, nb::handle hard, nb::list levels) {
     if (n <= 0) throw nb::value_error("n must be positive");
-    wbqp::LevelView hv;
-    if (!hard.is_none()) fill(hv, hard, n);
+    struct Release {  // the views are released on every path out
+      Buffers& b;
+      ~Release() { b.release(); }
+    } release_views{buffers};
     const size_t p = levels.size();
+    buffers.reserve(6 * (p + 1));
+    wbqp::LevelView hv;
+    if (!hard.is_none()) fill(buffers, hv, hard, n);
     views.resize(p);
     for (size_t k = 0; k < p; ++k) {
       views[k] = wbqp::LevelView();
-      fill(views[k], levels[k], n);
+      fill(buffers, views[k], levels[k], n);
     }
     {
       nb::gil_scoped_release release;
