@@ -5,7 +5,8 @@
 Rank-deficient and duplicated rows, row scales from 1e-8 to 1e8, nearly contradictory hard
 rows, damping and step limits. Prints, per run, the solves that failed (NoSolutionFound or
 InfeasibleHardConstraints: every instance is feasible), those lexicographically worse than
-``nullspace``, the worst hard-row violation (scaled by the row norms) and the active-set
+``nullspace`` where nullspace's point keeps the hard rows (scaled by their norms, within 1e-9),
+how many more only lose to a nullspace point outside them, the worst hard-row violation (scaled by the row norms) and the active-set
 iterations (median, max).
 
 Each instance is feasible by construction. The native answer is checked against the Python
@@ -71,7 +72,7 @@ def _no_worse(costs, other, rtol=1e-6):
 def run(count: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     solver = hqp.Solver("native")
-    failed, worse, viol, iterations = [], [], 0.0, []
+    failed, worse, other_outside, viol, iterations = [], [], [], 0.0, []
     for i in range(count):
         levels, hard = degenerate(rng)
         try:
@@ -86,10 +87,14 @@ def run(count: int, seed: int) -> dict:
             other = hqp.Solver("nullspace").solve(levels, hard)
         except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
             continue
+        # nullspace's tolerance on the hard rows is absolute: on a row scaled by 1e-8 its point
+        # may lie far outside in x, and a lower cost there proves nothing
+        other_viol = float(np.max(np.maximum(np.maximum(hard.lower - hard.C @ other.x, hard.C @ other.x - hard.upper), 0) / norms))
         if not _no_worse(sol.costs, other.costs):
-            worse.append(i)
+            (worse if other_viol <= 1e-9 else other_outside).append(i)
     it = np.asarray(iterations)
     return {"seed": seed, "instances": count, "failed": failed, "worse_than_nullspace": worse,
+            "nullspace_lower_but_outside_the_hard_rows": len(other_outside),
             "worst_scaled_hard_violation": viol, "iterations_median": float(np.median(it)), "iterations_max": int(it.max())}
 
 

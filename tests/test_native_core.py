@@ -101,3 +101,27 @@ def test_infeasible_hard_rows_and_a_scaled_feasible_pair():
     hard = hqp.Level(C=[[1e8], [1e-8]], lower=[1e8, -np.inf], upper=[np.inf, 1e-8])
     sol = hqp.solve([hqp.Level(A=[[1.0]], b=[0.0])], hard, backend="native")
     assert sol.x[0] == pytest.approx(1.0, abs=1e-12)
+
+
+def _stored(tag):
+    """A hierarchy of benchmarks/hqp_degenerate.py that once went wrong, from tests/data."""
+    d = np.load(REPO / "tests" / "data" / f"hqp_degenerate_{tag}.npz")
+    keys = ("A", "b", "C", "lower", "upper", "weights")
+    levels = [hqp.Level(**{k: d[f"L{i}_{k}"] for k in keys if f"L{i}_{k}" in d},
+                        damping=float(d[f"L{i}_damping"]), step_limit=float(d[f"L{i}_step_limit"]))
+              for i in range(int(d["p"]))]
+    return levels, hqp.Level(C=d["hard_C"], lower=d["hard_lower"], upper=d["hard_upper"], name="bounds")
+
+
+@pytest.mark.parametrize("tag", ["2_131", "3_77"])
+def test_a_heavily_weighted_slack_does_not_hide_the_other_multipliers(tag):
+    """A level whose inequality rows have norms of 1e7 (their slacks weighted alike): one round-off
+    bound for all the multipliers made the active set stop early, 3 % and 5 % above the optimum of
+    its first level; a bound per multiplier, and steepest descent off a row the minimum-norm step
+    would cross back, reach the optimum that the Python cascades and clarabel agree on."""
+    levels, hard = _stored(tag)
+    sol = hqp.solve(levels, hard, backend="native")
+    for other in ("nullspace", "cascade-clarabel"):
+        ref = hqp.solve(levels, hard, backend=other)
+        assert lexicographic_ok(sol.costs, ref.costs, 1e-6), (other, sol.costs, ref.costs)
+    assert sol.hard_violation <= 1e-9

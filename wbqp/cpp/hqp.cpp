@@ -330,6 +330,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(target_, R + 1);
   grow(nu_, R + 1);
   cand_.reserve(nc);
+  pinned_.reserve(nc);
   in_w_.reserve(nc);
   skipped_.reserve(nc);
   work_.reserve(R + 1);
@@ -952,19 +953,66 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   }
   if (!started) set_work(prev_work_);
 
-  const double knorm = nk ? K_.topLeftCorner(nk, nvar).cwiseAbs().maxCoeff() : 0.0;
   const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;
   bool converged = false;
   // Degenerate steps (length 0: a row active at w but not in W blocks at once) can cycle.
   // After 2·(nvar + 1) of them in a row the choices follow Bland's rule: the lowest-numbered
   // row enters among the tied blocking ones and leaves among the wrong-signed ones.
   int degenerate = 0;
+  // the ratio test of the step p_ from w_ over the rows not in W: the first row it reaches
+  // (block, its side) and the step fraction alpha ≤ 1; rows in the span of W's rows are skipped
+  auto ratio_test = [&](double pn, double& alpha, Index& block, int& block_side) {
+    gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
+    gq_p_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * p_.head(nvar);
+    const double eps = 1e-13 * pn;
+    for (;;) {
+      alpha = 1.0;
+      block = -1;
+      for (Index c = 0; c < nc; ++c) {
+        if (in_w_[c]) continue;
+        const double gp = gq_p_[c];
+        double a;
+        int side;
+        if (gp < -eps && std::isfinite(loq_[c])) {
+          a = (loq_[c] - gq_w_[c]) / gp;
+          side = -1;
+        } else if (gp > eps && std::isfinite(hiq_[c])) {
+          a = (hiq_[c] - gq_w_[c]) / gp;
+          side = 1;
+        } else {
+          continue;
+        }
+        a = std::max(a, 0.0);
+        if (a < alpha) {
+          alpha = a;
+          block = c;
+          block_side = loq_[c] == hiq_[c] ? 0 : side;
+        }
+      }
+      if (block < 0 || work_.empty()) break;
+      // a row in the span of W's rows cannot block (its g·p is round-off): skip it this step
+      tmp_.head(nvar) = Gq_.row(block).head(nvar).transpose();
+      if (wqr_.outside(tmp_.head(nvar)) > 1e-9) break;  // the tolerance of try_add
+      TRACE("  skip row %d (outside %.3e)\n", cand_[block], wqr_.outside(tmp_.head(nvar)));
+      in_w_[block] = kSkip;
+      skipped_.push_back(static_cast<int>(block));
+    }
+    for (int s : skipped_) in_w_[s] = 0;
+    skipped_.clear();
+  };
+  Index dropped = -1;  // the candidate dropped by the last iteration
+  // A row dropped for its multiplier and taken back at once (a zero step) three times is kept
+  // for the rest of this QP: its multiplier is below what the working set can resolve, and
+  // dropping it again would cycle. (Bland's rule does not end a cycle of a single row.)
+  Index last_drop = -1;
+  int redrops = 0;
+  pinned_.clear();
   for (int it = 0; it < max_iter; ++it) {
     ++out.iterations;
     eqp_step(nvar, nk);
     const double wn = w_.head(nvar).cwiseAbs().maxCoeff();
-    const double pn = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
-    TRACE("level %d it %d |W| %zu (qr %ld) |p| %.3e |w| %.3e\n", level, it, work_.size(), (long)wqr_.size, pn, wn);
+    const double pn0 = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
+    TRACE("level %d it %d |W| %zu (qr %ld) |p| %.3e |w| %.3e\n", level, it, work_.size(), (long)wqr_.size, pn0, wn);
 #ifdef WBQP_TRACE
     for (const Active& a : work_) {
       const double gv = Gq_.row(a.row).head(nvar).dot(w_.head(nvar) + p_.head(nvar));
@@ -973,57 +1021,51 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     }
 #endif
     // a step below 1e-10·(1 + |w|) is round-off of the minimiser: none
+    double pn = pn0;
     if (pn > 1e-10 * (1.0 + wn)) {
-      // ratio test over the rows not in W
-      gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
-      gq_p_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * p_.head(nvar);
       double alpha = 1.0;
       Index block = -1;
       int block_side = 0;
-      const double eps = 1e-13 * pn;
-      for (;;) {
-        alpha = 1.0;
-        block = -1;
-        for (Index c = 0; c < nc; ++c) {
-          if (in_w_[c]) continue;
-          const double gp = gq_p_[c];
-          double a;
-          int side;
-          if (gp < -eps && std::isfinite(loq_[c])) {
-            a = (loq_[c] - gq_w_[c]) / gp;
-            side = -1;
-          } else if (gp > eps && std::isfinite(hiq_[c])) {
-            a = (hiq_[c] - gq_w_[c]) / gp;
-            side = 1;
-          } else {
-            continue;
-          }
-          a = std::max(a, 0.0);
-          if (a < alpha) {
-            alpha = a;
-            block = c;
-            block_side = loq_[c] == hiq_[c] ? 0 : side;
-          }
+      ratio_test(pn, alpha, block, block_side);
+      bool descent = false;  // p_ is a steepest-descent step, not the minimiser on W
+      if (block >= 0 && block == dropped && alpha * pn <= 1e-15 * (1.0 + wn)) {
+        // The objective is only semi-definite: the minimum-norm minimiser on W may move back
+        // across the row just dropped for its multiplier, and cycle. The steepest descent on W's
+        // nullspace, p = −t Q₂Q₂ᵀ∇, leaves that row (its multiplier had the wrong sign) and
+        // lowers the objective; t is its exact step, ∇ᵀp = −t‖Q₂ᵀ∇‖², pᵀKᵀKp = t²‖K Q₂Q₂ᵀ∇‖².
+        const Index kw = wqr_.size, nf = nvar - kw;
+        res_.head(nk) = -d_.head(nk);
+        res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
+        grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
+        tmp2_.head(nf).noalias() = wqr_.Q.block(0, kw, nvar, nf).transpose() * grad_.head(nvar);
+        tmp2_.head(nf) *= -1.0;
+        p_.head(nvar).noalias() = wqr_.Q.block(0, kw, nvar, nf) * tmp2_.head(nf);
+        res_.head(nk).noalias() = K_.topLeftCorner(nk, nvar) * p_.head(nvar);
+        const double curv = res_.head(nk).squaredNorm(), slope = tmp2_.head(nf).squaredNorm();
+        if (curv > 0.0 && slope > 0.0) {
+          p_.head(nvar) *= slope / curv;
+          pn = p_.head(nvar).cwiseAbs().maxCoeff();
+          descent = true;
+          TRACE("  steepest descent off row %d: |p| %.3e\n", cand_[dropped], pn);
+          ratio_test(pn, alpha, block, block_side);
         }
-        if (block < 0 || work_.empty()) break;
-        // a row in the span of W's rows cannot block (its g·p is round-off): skip it this step
-        tmp_.head(nvar) = Gq_.row(block).head(nvar).transpose();
-        if (wqr_.outside(tmp_.head(nvar)) > 1e-9) break;  // the tolerance of try_add
-        TRACE("  skip row %d (outside %.3e, norm %.3e, w %ld nvar %ld/%ld)\n", cand_[block], wqr_.outside(tmp_.head(nvar)), tmp_.head(nvar).norm(), (long)wqr_.size, (long)wqr_.nvar, (long)nvar);
-        in_w_[block] = kSkip;
-        skipped_.push_back(static_cast<int>(block));
       }
-      for (int s : skipped_) in_w_[s] = 0;
-      skipped_.clear();
+      dropped = -1;
       degenerate = (block >= 0 && alpha * pn <= 1e-15 * (1.0 + wn)) ? degenerate + 1 : 0;
       TRACE("  block %ld (row %d side %d) alpha %.3e degenerate %d\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha, degenerate);
       if (block >= 0) {
+        if (block == last_drop && alpha * pn <= 1e-12 * (1.0 + wn) && ++redrops >= 3) {
+          pinned_.push_back(static_cast<int>(block));
+          TRACE("  row %d kept from now on\n", cand_[block]);
+        }
         w_.head(nvar) += alpha * p_.head(nvar);
         try_add(block, block_side);
         continue;
       }
       w_.head(nvar) += p_.head(nvar);
+      if (descent) continue;  // a lower point, not yet the minimiser on W
     }
+    dropped = -1;
     // a minimiser on W: the multipliers, ∇ = G_Wᵀ ν
     const Index nw = static_cast<Index>(work_.size());
     if (nw == 0) {
@@ -1033,21 +1075,42 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     res_.head(nk) = -d_.head(nk);
     res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
     grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
-    // a multiplier below the round-off of the gradient Kᵀ(K w − d) says nothing about its sign:
-    // with rows of norm 1e9 that round-off reaches 1e2 (seen on the degenerate benchmark)
-    const double gnoise = 10.0 * static_cast<double>(nk) * 2.2e-16 * knorm *
-                          (knorm * w_.head(nvar).cwiseAbs().maxCoeff() + d_.head(nk).cwiseAbs().maxCoeff());
-    const double gscale = std::max({grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300, gnoise * 1e9});
     const Index kw = wqr_.size;
     nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
     wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
+    // A multiplier below the round-off of its own computation says nothing about its sign. The
+    // round-off, per multiplier: a running error bound of ∇ = Kᵀ(K w − d), ε·|K|ᵀ(|K||w| + |d| + |r|)
+    // (rows of norm 1e9 make it reach 1e2, seen on the degenerate benchmark), carried to ν_j through
+    // |Q_W|ᵀ and R_jj. A bound per multiplier, not one for all: a large weight on one slack must not
+    // hide the multipliers of the rows it does not touch.
+    const auto K = K_.topLeftCorner(nk, nvar);
+    v_.head(nk) = d_.head(nk).cwiseAbs() + res_.head(nk).cwiseAbs();
+    for (Index j = 0; j < nvar; ++j) {
+      const double wj = std::abs(w_[j]);
+      if (wj != 0.0)
+        for (Index i = 0; i < nk; ++i) v_[i] += std::abs(K(i, j)) * wj;
+    }
+    for (Index j = 0; j < nvar; ++j) {
+      double t = 0.0;
+      for (Index i = 0; i < nk; ++i) t += std::abs(K(i, j)) * v_[i];
+      tmp_[j] = t;
+    }
+    const double noise = 10.0 * static_cast<double>(nk + nvar) * 2.2e-16;
+    const double gfloor = 1e-9 * std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
+    for (Index j = 0; j < kw; ++j) {
+      double t = 0.0;
+      for (Index i = 0; i < nvar; ++i) t += std::abs(wqr_.Q(i, j)) * tmp_[i];
+      tmp2_[j] = std::max(gfloor, noise * t / std::abs(wqr_.R(j, j)));  // the sign threshold of ν_j
+    }
     Index worst = -1;
-    double worst_val = 1e-9 * gscale;
+    double worst_val = 0.0;
     const bool bland = degenerate > 2 * (nvar + 1);
     for (Index j = 0; j < kw; ++j) {
       const int side = work_[j].side;
       const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
-      if (bland ? (wrong > 1e-9 * gscale && (worst < 0 || work_[j].row < work_[worst].row)) : wrong > worst_val) {
+      if (!(wrong > tmp2_[j])) continue;
+      if (std::find(pinned_.begin(), pinned_.end(), work_[j].row) != pinned_.end()) continue;
+      if (bland ? (worst < 0 || work_[j].row < work_[worst].row) : wrong > worst_val) {
         worst_val = wrong;
         worst = j;
       }
@@ -1056,8 +1119,11 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       converged = true;
       break;
     }
-    TRACE("  drop row %d nu %.3e (gscale %.3e)\n", cand_[work_[worst].row], worst_val, gscale);
+    TRACE("  drop row %d nu %.3e (threshold %.3e)\n", cand_[work_[worst].row], worst_val, tmp2_[worst]);
     in_w_[work_[worst].row] = 0;
+    dropped = work_[worst].row;
+    if (dropped != last_drop) redrops = 0;
+    last_drop = dropped;
     work_.erase(work_.begin() + worst);
     wqr_.remove(worst);
   }

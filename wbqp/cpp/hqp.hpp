@@ -240,6 +240,7 @@ class HierarchySolver {
   std::vector<int> in_w_;      // per candidate: 0 not in W, else side code + 2
   std::vector<Active> work_;   // the working set (candidate indices)
   std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
+  std::vector<int> pinned_;    // rows no longer dropped in this QP (see level_qp)
   static constexpr int kSkip = 9;
   WorkingSetQR wqr_;           // of G_Wᵀ, updated
   MatrixXd N_;
