@@ -19,9 +19,6 @@ namespace wbqp {
 
 namespace {
 constexpr double kSqrtEps = 1.4901161193847656e-08;
-// A QP's point keeps 𝓘 to round-off, which reaches a few 1e-9·(1 + |bound|) on CENTAURO's
-// velocity-limit rows; a point beyond kKeepTol·(1 + |bound|) has left 𝓘 and the level failed.
-constexpr double kKeepTol = 1e-6;
 
 inline bool holds(double gx, double lo, double hi, double tol) {
   return gx >= lo - tol * (1.0 + std::abs(lo)) && gx <= hi + tol * (1.0 + std::abs(hi));
@@ -714,7 +711,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     } else {
       xtry_.head(n) = x0;
       add_free_step(w_.head(r_), xtry_.head(n));
-      if (!feasible_rows(xtry_.head(n), kAnyOwner, 1, kKeepTol))
+      if (!feasible_rows(xtry_.head(n), kAnyOwner, 1, s_.violated_tol))
         why = "the active-set iterations ended outside the rows the levels above keep";
     }
     if (why) {
@@ -777,7 +774,7 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       if (ok) {
         xtry_.head(n) = x0;
         add_free_step(w_.head(r_), xtry_.head(n));
-        ok = feasible_rows(xtry_.head(n), kAnyOwner, 1, kKeepTol);
+        ok = feasible_rows(xtry_.head(n), kAnyOwner, 1, s_.violated_tol);
       }
       if (ok) {
         x0 = xtry_.head(n);
