@@ -437,13 +437,12 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
   raw_hard_ = hard;
 }
 
-bool HierarchySolver::feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state, double tol) {
+bool HierarchySolver::feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state) {
   gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n_) * x;
-  if (tol < 0.0) tol = s_.feas_tol;
   for (Index i = 0; i < n_rows_; ++i) {
     const Row& row = rows_[i];
     if (row.state != state || (owner != kAnyOwner && row.owner != owner)) continue;
-    if (!holds(gx_[i], row.lo, row.hi, tol)) return false;
+    if (!holds(gx_[i], row.lo, row.hi, s_.feas_tol)) return false;
   }
   return true;
 }
@@ -703,28 +702,17 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
       TRACE("after level %d least squares: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
       continue;
     }
-    // the QP's point must keep 𝓘 (the hard rows and the rows the levels above kept): a level
-    // whose iterations end outside it has failed, and says so, rather than return that point
-    const char* why = nullptr;
     if (!level_qp(k, me, lam, k_rank, fills_free, out)) {
-      why = "the active-set iterations did not converge";
-    } else {
-      xtry_.head(n) = x0;
-      add_free_step(w_.head(r_), xtry_.head(n));
-      if (!feasible_rows(xtry_.head(n), kAnyOwner, 1, s_.violated_tol))
-        why = "the active-set iterations ended outside the rows the levels above keep";
-    }
-    if (why) {
       out.code = kLevelFailed;
       out.failed_level = k + 1;
       out.partial = x0;
-      out.message = why;
+      out.message = "the active-set iterations did not converge";
       out.x = x0;
       for (int j = 0; j < p; ++j) out.costs[j] = level_cost(j, out.x);
       out.hard_violation = hard_violation(out.x);
       return;
     }
-    x0 = xtry_.head(n);
+    add_free_step(w_.head(r_), x0);
     TRACE("after level %d QP: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
     // freeze: the equality residual, and the rows violated at the optimum keep their value
     Index nf = 0;
@@ -770,14 +758,8 @@ void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<Le
     if (feasible_rows(xtry_.head(n), kAnyOwner, 1)) {
       x0 = xtry_.head(n);
     } else {
-      bool ok = level_qp(p, 0, 0.0, 0, false, out);
-      if (ok) {
-        xtry_.head(n) = x0;
-        add_free_step(w_.head(r_), xtry_.head(n));
-        ok = feasible_rows(xtry_.head(n), kAnyOwner, 1, s_.violated_tol);
-      }
-      if (ok) {
-        x0 = xtry_.head(n);
+      if (level_qp(p, 0, 0.0, 0, false, out)) {
+        add_free_step(w_.head(r_), x0);
       } else {
         out.minimum_norm = false;  // x₀ is optimal for every level; only the regularisation is missing
       }

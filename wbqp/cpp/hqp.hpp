@@ -183,8 +183,8 @@ class HierarchySolver {
 
   void reserve(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
   void load(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
-  // every row with this state (and owner, unless kAnyOwner) holds at x within tol (feas_tol if < 0)
-  bool feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state, double tol = -1.0);
+  // every row with this state (and owner, unless kAnyOwner) holds at x within feas_tol
+  bool feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state);
   void shrink_basis(const PivotedQR& qr, Index count = -1);  // Z ← (Z Q)[:, k:], k = count or the rank
   void to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> out) const;  // rows·Z
   void add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const;  // x += Z y
