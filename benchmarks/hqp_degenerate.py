@@ -69,6 +69,12 @@ def _no_worse(costs, other, rtol=1e-6):
     return True
 
 
+def _scaled_violation(hard, x) -> float:
+    """The largest violation of the hard rows at x, each row scaled by its norm (both sides)."""
+    cx = hard.C @ x
+    return float(np.max(np.maximum(np.maximum(hard.lower - cx, cx - hard.upper), 0) / np.linalg.norm(hard.C, axis=1)))
+
+
 def run(count: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     solver = hqp.Solver("native")
@@ -81,17 +87,15 @@ def run(count: int, seed: int) -> dict:
             failed.append((i, type(exc).__name__))
             continue
         iterations.append(sol.info["iterations"])
-        norms = np.linalg.norm(hard.C, axis=1)
-        viol = max(viol, float(np.max(np.maximum(hard.lower - hard.C @ sol.x, 0) / norms)))
+        viol = max(viol, _scaled_violation(hard, sol.x))
         try:
             other = hqp.Solver("nullspace").solve(levels, hard)
         except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
             continue
         # nullspace's tolerance on the hard rows is absolute: on a row scaled by 1e-8 its point
         # may lie far outside in x, and a lower cost there proves nothing
-        other_viol = float(np.max(np.maximum(np.maximum(hard.lower - hard.C @ other.x, hard.C @ other.x - hard.upper), 0) / norms))
         if not _no_worse(sol.costs, other.costs):
-            (worse if other_viol <= 1e-9 else other_outside).append(i)
+            (worse if _scaled_violation(hard, other.x) <= 1e-9 else other_outside).append(i)
     it = np.asarray(iterations)
     return {"seed": seed, "instances": count, "failed": failed, "worse_than_nullspace": worse,
             "nullspace_lower_but_outside_the_hard_rows": len(other_outside),
