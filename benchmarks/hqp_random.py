@@ -10,8 +10,11 @@ backends are interleaved instance by instance in one run so that machine drift h
 them alike. Per backend and case: median and p99 solve time (µs), the worst optimality
 gap against the reference (max over levels of |f_k − f_k*| / max(1, f_k*), reference:
 the independent slack cascade of ``tests/hqp_problems.py``) and the worst hard-row
-violation. The order of the backends is shuffled for every instance. ``bare DAQP`` is one ``daqp.solve`` hierarchical call on data stacked
+violation. ``bare DAQP`` is one ``daqp.solve`` hierarchical call on data stacked
 beforehand (no equalisation, its own metric): the floor any wrapper is measured against.
+It is shuffled with the backends, whose order is drawn anew for every instance, so that
+each of them, the bare call included, runs in every position and after every other.
+(Until 2026-12-17 the bare call always ran first, right after the reference.)
 The table is printed and written, dated, to ``--out``.
 """
 
@@ -89,12 +92,14 @@ def main() -> None:
             f_ref = np.array([lvl.cost(x_ref) for lvl in levels])
             active.append(int(np.sum(np.abs(np.abs(x_ref) - hard.upper) < 1e-7)))
             call = bare_daqp(levels, hard)
-            t0 = time.perf_counter()
-            call()
-            times["bare DAQP"].append(time.perf_counter() - t0)
-            order = list(solvers.items())
-            rng_order.shuffle(order)  # a new order every instance: no backend always runs first
+            order = [("bare DAQP", None), *solvers.items()]
+            rng_order.shuffle(order)  # a new order every instance: nothing always runs first
             for name, solver in order:
+                if solver is None:
+                    t0 = time.perf_counter()
+                    call()
+                    times[name].append(time.perf_counter() - t0)
+                    continue
                 t0 = time.perf_counter()
                 try:
                     sol = solver.solve(levels, hard)
@@ -115,7 +120,8 @@ def main() -> None:
         f"# hqp_random — {date}",
         "",
         f"`python benchmarks/hqp_random.py --instances {args.instances}`; n = {N}, levels {SIZES} (equality), "
-        "hard bounds on x. Times per solve in µs; ratio = median / median of the bare DAQP call in the same run; "
+        "hard bounds on x. Times per solve in µs; ratio = median / median of the bare DAQP call in the same run "
+        "(shuffled with the backends, a new order per instance); "
         "gap = worst max_k |f_k − f_k*| / max(1, f_k*) against the reference; hard = worst hard-row violation.",
         "",
         "| case | backend | median µs | p99 µs | × bare DAQP | worst gap | worst hard | failures | mean active bounds |",

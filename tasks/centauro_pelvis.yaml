@@ -12,6 +12,12 @@ levels:
   - [contacts]
   - [pelvis]
   - [com, posture]
+# The pelvis level is damped (docs/hqp.md, "Damped levels"). Near 0.47 m a leg pressed on its
+# hip-pitch limit is close to singular under its fixed wheel: the exact level would gain 1e-7
+# on the pelvis by driving that leg at 10 rad/s, tick after tick, and the descent stalls there.
+# λ = 1e-3 prices that motion and gives up about 1e-4 of the pelvis's own (its singular values
+# in the contacts' nullspace are 0.09 to 0.12).
+damping: {2: 1.0e-3}
 constraints: [joint_limits, velocity_limits, support_polygon]
 
 tasks:

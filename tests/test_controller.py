@@ -240,25 +240,6 @@ def test_online_changes_between_ticks(robot):
     assert "hand" not in [r.name for r in ctrl.report().terms]
 
 
-def test_auto_backend_measures_its_qp_paths(robot):
-    """With the hip pitches driven into their limits DAQP's native mode fails (exit flag 3, x = 0):
-    the default backend answers by the nullspace cascade, counts DAQP's attempt as slow, and
-    tries it again only every PROBE_EVERY QP calls."""
-    from wbqp.hqp.backends.auto import PROBE_EVERY
-
-    ctrl = wbqp.IKController(robot, _low_stack(robot, False))
-    qdot, q = ctrl.step(robot.home())
-    assert ctrl.report().info["path"] == "nullspace" and np.abs(qdot).max() > 0.1
-    backend = ctrl.solver.backend
-    assert backend.median_time("daqp") is not None  # the failed attempt was timed
-    backend.times["daqp"].extend([2e-3] * 15)
-    backend.times["nullspace"].extend([1e-3] * 15)
-    picks = [backend._choose() for _ in range(PROBE_EVERY)]
-    assert picks.count("daqp") == 1 and picks.count("nullspace") == PROBE_EVERY - 1
-    backend.times["daqp"].extend([0.5e-3] * 15)
-    assert [backend._choose() for _ in range(PROBE_EVERY)].count("daqp") == PROBE_EVERY - 1
-
-
 def test_native_controllers_on_the_same_inputs_agree_bitwise(robot):
     """With the hip pitches driven into their limits the native backend runs its active set: two
     controllers built alike and fed the same q give bitwise the same q̇, and every tick solves."""

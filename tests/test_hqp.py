@@ -83,8 +83,8 @@ def test_backend_matches_reference(backend, family, references):
     _check_family(_solver(backend), references[family], *CLAIMS[backend])
 
 
-def test_default_is_auto():
-    assert hqp.Solver().backend.name == "auto"
+def test_default_is_native():
+    assert hqp.Solver().backend.name == "native"
 
 
 def _path_cases():
@@ -99,7 +99,6 @@ def _path_cases():
 
 
 @pytest.mark.parametrize("backend, paths", [
-    ("auto", ["least-squares", "daqp-hierarchical", "nullspace"]),
     ("native", ["least-squares", "active-set", "active-set"]),
 ])
 def test_each_path_is_taken_and_exact(backend, paths):
@@ -406,14 +405,29 @@ def test_damping_on_the_qp_path_matches_the_least_squares_path():
     np.testing.assert_allclose(qp.x, lsq.x, atol=1e-7)
 
 
-def test_daqp_refuses_a_damped_level_and_auto_does_not_route_to_it():
+def test_daqp_refuses_a_damped_level_and_the_default_damps_it():
     levels = [hqp.Level(A=np.eye(2), b=np.ones(2), damping=0.1)]
     with pytest.raises(InvalidInput, match="cannot damp levels \\[1\\]"):
         hqp.solve(levels, backend="daqp")
     assert not exact_metric(levels)
     hard = hqp.Level(C=np.eye(2), lower=-0.5 * np.ones(2), upper=0.5 * np.ones(2), name="bounds")
-    sol = hqp.solve(levels, hard)  # a QP tick: the cascade, never DAQP's hierarchical mode
-    assert sol.info["path"] == "nullspace"
+    sol = hqp.solve(levels, hard)  # the damped point 1/1.01 breaks the bounds: the active set
+    assert sol.info["path"] == "active-set"
+    np.testing.assert_allclose(sol.x, [0.5, 0.5], atol=1e-12)
+
+
+@pytest.mark.parametrize("backend", ["native", "nullspace"])
+def test_damping_prices_the_motion_a_binding_bound_forces(backend):
+    """Level 1 asks x₀ = 1; the hard row x₀ ≤ x₁ makes x₁ follow. The damping term ½λ²‖x‖²
+    counts x₁'s motion as well: x₀ = 1/(1 + 2λ²), where damping on the row space of A alone
+    (x₀ only) would give 1/(1 + λ²) and let the bound drive x₁ for free."""
+    lam = 0.5
+    levels = [hqp.Level(A=[[1.0, 0.0]], b=[1.0], damping=lam)]
+    hard = hqp.Level(C=[[1.0, -1.0]], upper=[0.0], name="x0 <= x1")
+    sol = hqp.solve(levels, hard, backend=backend)
+    np.testing.assert_allclose(sol.x, [1 / (1 + 2 * lam**2)] * 2, atol=1e-9)
+    free = hqp.solve(levels, backend=backend)  # no bound: only x₀ moves, damped on its own
+    np.testing.assert_allclose(free.x, [1 / (1 + lam**2), 0.0], atol=1e-12)
 
 
 @pytest.mark.parametrize("backend", ["default", "native", "cascade-proxqp"])

@@ -113,6 +113,21 @@ def _stored(tag):
     return levels, hqp.Level(C=d["hard_C"], lower=d["hard_lower"], upper=d["hard_upper"], name="bounds")
 
 
+@pytest.mark.parametrize("tag", ["4_140", "6_12"])
+def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
+    """Two held-out degenerate hierarchies that came back "optimal" with hard rows broken by 2.7 and
+    1.7e-2 (scaled by the row norms): a level inherited, from the working set of the level above,
+    a row that held there with a nonzero slack; its first step then moved the rows in the working
+    set's span, which the ratio test skips, across their bounds. Every row holds now."""
+    levels, hard = _stored(tag)
+    sol = hqp.solve(levels, hard, backend="native")
+    assert sol.status == ["optimal"] * len(levels)
+    norms = np.linalg.norm(hard.C, axis=1)
+    cx = hard.C @ sol.x
+    scaled = np.maximum(hard.lower - cx, cx - hard.upper) / norms
+    assert scaled.max() <= 1e-9
+
+
 @pytest.mark.parametrize("tag", ["2_131", "3_77"])
 def test_a_heavily_weighted_slack_does_not_hide_the_other_multipliers(tag):
     """A level whose inequality rows have norms of 1e7 (their slacks weighted alike): one round-off

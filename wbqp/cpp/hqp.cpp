@@ -335,7 +335,6 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   skipped_.reserve(nc);
   work_.reserve(R + 1);
   wqr_.reserve(R, nk);
-  grow(N_, R, R);
   grow(res_, nk);
   grow(v_, std::max(nk, R));
   eq_ls_.reserve(std::max(nk, R), R);
@@ -837,14 +836,20 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       nk += m;
     }
     if (lam > 0.0 && k_rank) {
-      // ½λ²‖s + Q₁ᵀy‖²: the damping on the level's row space (Q₁ from ls_), at the λ its step limit chose
-      N_.topLeftCorner(r, k_rank).setZero();
-      N_.topLeftCorner(k_rank, k_rank).setIdentity();
-      ls_.qr.apply_q(N_.topLeftCorner(r, k_rank));
-      K_.block(nk, 0, k_rank, r) = lam * N_.topLeftCorner(r, k_rank).transpose();
-      K_.block(nk, r, k_rank, m).setZero();
-      d_.segment(nk, k_rank) = -lam * off_.head(k_rank);
-      nk += k_rank;
+      // ½λ²‖Zᵀx₀ + y‖² (docs/hqp.md, "Damped levels"): every free coordinate the level moves, at the λ its
+      // step limit chose. Without a binding row only the part in the row space of M differs from
+      // the least-squares path's, and the levels below re-decide the rest; where a bound binds it
+      // also prices the motion the bound forces elsewhere (a leg driven fast at a near-singular
+      // contact to gain 1e-7 on the pelvis level)
+      K_.block(nk, 0, r, r).setIdentity();
+      K_.block(nk, 0, r, r) *= lam;
+      K_.block(nk, r, r, m).setZero();
+      if (z_identity_)
+        d_.segment(nk, r) = x0_.head(n);
+      else
+        d_.segment(nk, r).noalias() = Z_.topLeftCorner(n, r).transpose() * x0_.head(n);
+      d_.segment(nk, r) *= -lam;
+      nk += r;
     }
   }
   // the candidate rows: 𝓘, then the level's own rows
@@ -895,7 +900,10 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     in_w_[c] = side + 2;
     return true;
   };
-  auto set_work = [&](const std::vector<Active>& from_rows) {
+  // at_w: only the rows that hold their bound at w = 0 (the iterations keep W's rows on their
+  // bounds, and the ratio test relies on it). A row the level above ended with need not: its
+  // slack may have been nonzero there.
+  auto set_work = [&](const std::vector<Active>& from_rows, bool at_w) {
     work_.clear();
     wqr_.init(K_.topLeftCorner(nk, nvar));
     for (const Active& a : from_rows) {
@@ -906,6 +914,11 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       if (loq_[c] == hiq_[c]) side = 0;
       if (side == 0 && loq_[c] != hiq_[c]) continue;
       if (!side_ok(c, side)) continue;
+      if (at_w) {
+        const Row& row = rows_[a.row];
+        const double bound = side > 0 ? row.hi : row.lo, off = side > 0 ? hiq_[c] : loq_[c];
+        if (std::abs(off) > s_.feas_tol * (1.0 + std::abs(bound))) continue;
+      }
       try_add(c, side);
     }
   };
@@ -923,10 +936,10 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
 
   // initial working set: the last solve's at this level, if its equality-constrained point is
   // feasible (not tried for 2^f − 1 calls after f failures in a row, f ≤ 4, so that unrelated
-  // consecutive problems do not pay for it every time); else the rows the level above left
-  // active (they are active at w = 0)
+  // consecutive problems do not pay for it every time); else those of the rows the level above
+  // left active that are on their bound at w = 0
   auto try_start = [&](const std::vector<Active>& from) {
-    set_work(from);
+    set_work(from, false);
     if (work_.empty()) return false;
     eqp_step(nvar, nk);
     tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
@@ -951,7 +964,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       warm_skip_[slot] = (1 << warm_fails_[slot]) - 1;
     }
   }
-  if (!started) set_work(prev_work_);
+  if (!started) set_work(prev_work_, true);
 
   const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;
   bool converged = false;
@@ -990,7 +1003,8 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
         }
       }
       if (block < 0 || work_.empty()) break;
-      // a row in the span of W's rows cannot block (its g·p is round-off): skip it this step
+      // a row in the span of W's rows cannot block (its g·p is round-off, since W's rows are on
+      // their bounds and p is in their nullspace): skip it this step
       tmp_.head(nvar) = Gq_.row(block).head(nvar).transpose();
       if (wqr_.outside(tmp_.head(nvar)) > 1e-9) break;  // the tolerance of try_add
       TRACE("  skip row %d (outside %.3e)\n", cand_[block], wqr_.outside(tmp_.head(nvar)));
@@ -1009,6 +1023,8 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   pinned_.clear();
   for (int it = 0; it < max_iter; ++it) {
     ++out.iterations;
+    const Index just_dropped = dropped;
+    dropped = -1;
     eqp_step(nvar, nk);
     const double wn = w_.head(nvar).cwiseAbs().maxCoeff();
     const double pn0 = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
@@ -1028,7 +1044,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       int block_side = 0;
       ratio_test(pn, alpha, block, block_side);
       bool descent = false;  // p_ is a steepest-descent step, not the minimiser on W
-      if (block >= 0 && block == dropped && alpha * pn <= 1e-15 * (1.0 + wn)) {
+      if (block >= 0 && block == just_dropped && alpha * pn <= 1e-15 * (1.0 + wn)) {
         // The objective is only semi-definite: the minimum-norm minimiser on W may move back
         // across the row just dropped for its multiplier, and cycle. The steepest descent on W's
         // nullspace, p = −t Q₂Q₂ᵀ∇, leaves that row (its multiplier had the wrong sign) and
@@ -1046,11 +1062,10 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
           p_.head(nvar) *= slope / curv;
           pn = p_.head(nvar).cwiseAbs().maxCoeff();
           descent = true;
-          TRACE("  steepest descent off row %d: |p| %.3e\n", cand_[dropped], pn);
+          TRACE("  steepest descent off row %d: |p| %.3e\n", cand_[just_dropped], pn);
           ratio_test(pn, alpha, block, block_side);
         }
       }
-      dropped = -1;
       degenerate = (block >= 0 && alpha * pn <= 1e-15 * (1.0 + wn)) ? degenerate + 1 : 0;
       TRACE("  block %ld (row %d side %d) alpha %.3e degenerate %d\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha, degenerate);
       if (block >= 0) {
@@ -1065,7 +1080,6 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       w_.head(nvar) += p_.head(nvar);
       if (descent) continue;  // a lower point, not yet the minimiser on W
     }
-    dropped = -1;
     // a minimiser on W: the multipliers, ∇ = G_Wᵀ ν
     const Index nw = static_cast<Index>(work_.size());
     if (nw == 0) {

@@ -243,7 +243,6 @@ class HierarchySolver {
   std::vector<int> pinned_;    // rows no longer dropped in this QP (see level_qp)
   static constexpr int kSkip = 9;
   WorkingSetQR wqr_;           // of G_Wᵀ, updated
-  MatrixXd N_;
   VectorXd res_, v_, tmp_, tmp2_;
   LeastSquares eq_ls_;
   PivotedQR kqr_;              // M's rows compressed to r (level_qp)

@@ -11,6 +11,7 @@
 
 #include <pinocchio/config.hpp>
 #include <Eigen/Core>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -49,7 +50,7 @@ class Buffers {
       PyErr_Clear();
       throw nb::type_error(what);
     }
-    if (b.ndim != ndim || b.itemsize != 8 || !b.format || std::string(b.format) != "d") throw nb::type_error(what);
+    if (b.ndim != ndim || b.itemsize != 8 || !b.format || std::strcmp(b.format, "d") != 0) throw nb::type_error(what);
     for (int i = 0; i < ndim; ++i) shape[i] = b.shape[i];
     return static_cast<const double*>(b.buf);
   }

@@ -55,10 +55,11 @@ class Level:
     A (m_eq, n), b (m_eq,); C (m_in, n), lower/upper (m_in,) with ±inf allowed;
     weights: None (all 1), a scalar, or (m_eq + m_in,) non-negative, equality rows first.
     damping: λ ≥ 0 (default 0). With λ > 0 the level is solved as damped least squares:
-    its equality part minimises ½‖W(A x − b)‖² + ½λ²‖z‖² over the component z of x in the
-    row space of W A left free by the levels above (units of x: rad/s, m/s), so that
-    directions the level barely moves are not driven at full speed when its target is out
-    of reach; the levels below still get the whole nullspace of W A. λ = 0: exact.
+    it minimises ½‖W(A x − b)‖² + ½λ²‖Zᵀx‖², Zᵀx the coordinates of x the levels above left
+    free (units of x: rad/s, m/s), so that directions the level barely moves, and motion a
+    binding bound forces elsewhere, are not driven at full speed when its target is out of
+    reach. With no bound binding this is damping on the component z of x in the row space
+    of W A. The levels below still get the whole nullspace of W A. λ = 0: exact.
     step_limit: Δ > 0 (default inf): the largest ‖z‖ the level may ask; when its step
     would be longer, λ is raised to the smallest damping that brings it to Δ (a
     Levenberg–Marquardt trust region). A level that is met within Δ stays exact.

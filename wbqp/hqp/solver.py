@@ -48,7 +48,8 @@ class Solver:
             status = ["optimal"] * (level - 1) + ["failed"] + ["not solved"] * (len(levels) - level)
             info = {}
         info["solve_time_s"] = time.perf_counter() - t0
-        if not np.all(np.isfinite(x)):
+        x = np.asarray(x, dtype=float)
+        if not np.isfinite(x.sum()) and not np.isfinite(x).all():  # one sum when finite
             raise NoSolutionFound(0, self.backend.name, "the backend returned a non-finite x")
         viol = info.pop("hard_violation", None)  # a backend that checked its x reports it
         if viol is None:
@@ -62,7 +63,7 @@ class Solver:
         level_costs = info.pop("costs", None)
         if level_costs is None:
             level_costs = np.array([lvl.cost(x) for lvl in levels]) if costs else np.zeros(0)
-        return Solution(x=np.asarray(x, dtype=float), costs=level_costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
+        return Solution(x=x, costs=level_costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
 
 
 def solve(levels: list[Level], hard: Level | None = None, backend: str = "default", **options) -> Solution:

@@ -8,11 +8,10 @@ from ...errors import InvalidInput
 from .base import Backend
 
 _QPSOLVERS_EXTRA = {"proxqp": "proxsuite", "osqp": "osqp", "daqp": "daqp", "quadprog": "quadprog", "piqp": "piqp", "clarabel": "clarabel"}
-DEFAULT = "auto"
+DEFAULT = "native"
 
 
 def _factories() -> dict[str, Callable[..., Backend]]:
-    from .auto import AutoBackend
     from .cascade import CascadeBackend
     from .daqp_native import DaqpBackend
     from .nullspace import NullspaceBackend
@@ -23,7 +22,7 @@ def _factories() -> dict[str, Callable[..., Backend]]:
     table: dict[str, Callable[..., Backend]] = {
         f"cascade-{s}": (lambda s=s, **o: CascadeBackend(s, **o)) for s in _QPSOLVERS_EXTRA
     }
-    table.update({"auto": AutoBackend, "native": NativeBackend, "nullspace": NullspaceBackend, "daqp": DaqpBackend, "pinv": PinvBackend, "weighted": WeightedBackend})
+    table.update({"native": NativeBackend, "nullspace": NullspaceBackend, "daqp": DaqpBackend, "pinv": PinvBackend, "weighted": WeightedBackend})
     return table
 
 
@@ -34,7 +33,7 @@ def _installed(name: str) -> bool:
         return name[len("cascade-") :] in qpsolvers.available_solvers
     if name == "daqp":
         return "daqp" in qpsolvers.available_solvers
-    if name in ("weighted", "nullspace", "auto"):
+    if name in ("weighted", "nullspace"):
         return "daqp" in qpsolvers.available_solvers  # their default QP engine
     return True
 

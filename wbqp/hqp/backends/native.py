@@ -1,4 +1,4 @@
-"""The native backend (``native``): the hierarchy solved in C++ (``wbqp._core``); ``default`` is to move to it.
+"""The native backend (``native``, the default): the hierarchy solved in C++ (``wbqp._core``).
 
 The same problem, metric and guarantees as the exact Python backends (docs/hqp.md): strict
 priorities, levels with equality and inequality rows and weights, hard rows, damping and
@@ -40,7 +40,13 @@ def _c(a):
     return None if a is None else np.ascontiguousarray(a, dtype=float)
 
 
+def _view(lvl: Level):
+    """The level's arrays as they are (a Level holds float64 arrays, nearly always C-contiguous)."""
+    return (lvl.A, lvl.b, lvl.C, lvl.lower, lvl.upper, lvl.weights, lvl.damping, lvl.step_limit)
+
+
 def _pack(lvl: Level):
+    """The level's arrays as float64 C-contiguous copies where they are not."""
     return (_c(lvl.A), _c(lvl.b), _c(lvl.C), _c(lvl.lower), _c(lvl.upper), _c(lvl.weights),
             float(lvl.damping), float(lvl.step_limit))
 
@@ -76,8 +82,11 @@ class NativeBackend(Backend):
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         """(x, status, info), with ``info["costs"]`` (p,) f_k(x) and ``info["hard_violation"]`` computed in C++."""
         try:
-            code, x, costs, viol, failed, partial, lsq, info, message = self.core.solve(
-                n, None if hard is None else _pack(hard), [_pack(lvl) for lvl in levels])
+            try:  # the arrays as they are; the core reads them in place (~0.1 µs each)
+                out = self.core.solve(n, None if hard is None else _view(hard), [_view(lvl) for lvl in levels])
+            except TypeError:  # an array that is not float64 C-contiguous (a strided view): copies
+                out = self.core.solve(n, None if hard is None else _pack(hard), [_pack(lvl) for lvl in levels])
+            code, x, costs, viol, failed, partial, lsq, info, message = out
         except (RuntimeError, ValueError, TypeError) as exc:  # a contract the Python side missed
             raise NoSolutionFound(1, self.name, f"the native core refused the data: {exc}") from None
         if code == _core.INFEASIBLE_HARD:

@@ -243,7 +243,7 @@ class NullspaceBackend(Backend):
                     continue
             if fast_only:
                 return None
-            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam, s)
+            y = self._level_qp(k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam)
             qp_count += 1
             if y is None:
                 self._raise_failure(k, ineq, x0, Z)
@@ -273,7 +273,7 @@ class NullspaceBackend(Backend):
             x = x0
         return x, status, info
 
-    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam=0.0, s=None):
+    def _level_qp(self, k, lvl, keep_in, M, c, Q, k_rank, x0, Z, ineq, lam=0.0):
         """Solve level k's QP in (y, s) with z = Q y, then polish it; y (and s) or None."""
         r = Z.shape[1]
         C = lvl.C[keep_in] if lvl.C is not None else np.zeros((0, x0.size))
@@ -283,7 +283,10 @@ class NullspaceBackend(Backend):
         g = np.zeros(r + m)
         me = 0 if M is None else M.shape[0]
         lam = lam if M is not None else 0.0  # the level's damping, raised by its step limit if needed
-        md = k_rank if lam > 0 else 0  # damping rows λ·y on the level's row space (the null block stays free)
+        # damping rows λ·(y + (Z Q)ᵀx₀) on every free coordinate (docs/hqp.md, "Damped levels"): with no
+        # binding row only the row-space block differs from the least-squares path, and the levels
+        # below re-decide the rest; where a bound binds, the motion it forces is priced too
+        md = r if lam > 0 and k_rank else 0
         K = np.zeros((me + m + md, r + m))  # the level's residual is ‖K y − d‖
         d = np.zeros(me + m + md)
         if M is not None:
@@ -291,12 +294,12 @@ class NullspaceBackend(Backend):
             H[:k_rank, :k_rank] = MQ.T @ MQ
             g[:k_rank] = -MQ.T @ c
             K[:me, :k_rank], d[:me] = MQ, c
-            if md:  # ½λ²‖s + y[:k]‖²: the level's component of the whole x (s: x₀'s, see cascade)
+            if md:  # ½λ²‖(Z Q)ᵀx₀ + y‖²: the free part of the whole x, x₀'s included
+                s_all = ZQ.T @ x0
                 H[np.arange(md), np.arange(md)] += lam**2
                 K[me + m + np.arange(md), np.arange(md)] = lam
-                if s is not None:
-                    g[:md] += lam**2 * s
-                    d[me + m :] = -lam * s
+                g[:md] += lam**2 * s_all
+                d[me + m :] = -lam * s_all
         if m:
             w = lvl.w_in[keep_in]
             H[r + np.arange(m), r + np.arange(m)] = w**2
@@ -309,7 +312,7 @@ class NullspaceBackend(Backend):
             lo_m = hi_m = np.zeros(0)
         lo, hi = np.concatenate([loi, lo_m]), np.concatenate([hii, hi_m])
         targets = (np.concatenate([tlo, lo_m]), np.concatenate([thi, hi_m]))
-        out = self.engine.solve(k, H, g, G, lo, hi, singular=k_rank < r)
+        out = self.engine.solve(k, H, g, G, lo, hi, singular=k_rank < r and not md)
         if out is None:
             return None
         y, active = out
