@@ -16,6 +16,11 @@ It is shuffled with the backends, whose order is drawn anew for every instance, 
 each of them, the bare call included, runs in every position and after every other.
 (Until 2026-12-17 the bare call always ran first, right after the reference.)
 The table is printed and written, dated, to ``--out``.
+
+``--pair`` measures only the default backend against the bare DAQP call on the bounded case,
+the two alternating in a random order on each instance: the median of each one's best of 5
+calls (warm caches) and of single calls (each right after the other's), three repeats. It is
+printed, not written.
 """
 
 from __future__ import annotations
@@ -59,12 +64,40 @@ def bare_daqp(levels, hard):
     return lambda: daqp.solve(None, None, A, bu, bl, sense, break_points=bp)
 
 
+def pair(instances: int) -> None:
+    """The default backend against the bare DAQP call alone, alternating (see the module docstring)."""
+    rng = np.random.default_rng(2019)
+    cases = [instance(rng, "bounded") for _ in range(instances)]
+    calls = [bare_daqp(levels, hard) for levels, hard in cases]
+    solver, order = hqp.Solver(), np.random.default_rng(1)
+    for _ in range(3):
+        for label, reps in (("best of 5", 5), ("single calls", 1)):
+            best = {"bare DAQP": [], "default": []}
+            for (levels, hard), call in zip(cases, calls):
+                t = {"bare DAQP": np.inf, "default": np.inf}
+                for _ in range(reps):
+                    for name in (("bare DAQP", "default") if order.random() < 0.5 else ("default", "bare DAQP")):
+                        t0 = time.perf_counter()
+                        if name == "bare DAQP":
+                            call()
+                        else:
+                            solver.solve(levels, hard)
+                        t[name] = min(t[name], time.perf_counter() - t0)
+                for name in best:
+                    best[name].append(t[name])
+            d, n = (np.median(best[k]) * 1e6 for k in ("bare DAQP", "default"))
+            print(f"bounded, {label:12s}: default {n:6.1f} µs, bare DAQP {d:6.1f} µs, ratio {n / d:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--instances", type=int, default=200)
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    parser.add_argument("--pair", action="store_true", help="the default backend against bare DAQP alone (printed)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
+    if args.pair:
+        return pair(args.instances)
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover
