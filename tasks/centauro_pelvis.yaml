@@ -16,7 +16,7 @@ levels:
 # hip-pitch limit is close to singular under its fixed wheel: the exact level would gain 1e-7
 # on the pelvis by driving that leg at 10 rad/s, tick after tick, and the descent stalls there.
 # λ = 1e-3 prices that motion and gives up about 1e-4 of the pelvis's own (its singular values
-# in the contacts' nullspace are 0.09 to 0.12).
+# in the contacts' nullspace are 0.09 to 0.12). benchmarks/pelvis_damping.py compares λ values.
 damping: {2: 1.0e-3}
 constraints: [joint_limits, velocity_limits, support_polygon]
 
