@@ -71,8 +71,7 @@ def _no_worse(costs, other, rtol=1e-6):
 
 def _scaled_violation(hard, x) -> float:
     """The largest violation of the hard rows at x, each row scaled by its norm (both sides)."""
-    cx = hard.C @ x
-    return float(np.max(np.maximum(np.maximum(hard.lower - cx, cx - hard.upper), 0) / np.linalg.norm(hard.C, axis=1)))
+    return float(np.max(hard.violation(x) / np.linalg.norm(hard.C, axis=1)))
 
 
 def run(count: int, seed: int) -> dict:

@@ -122,10 +122,7 @@ def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
     levels, hard = _stored(tag)
     sol = hqp.solve(levels, hard, backend="native")
     assert sol.status == ["optimal"] * len(levels)
-    norms = np.linalg.norm(hard.C, axis=1)
-    cx = hard.C @ sol.x
-    scaled = np.maximum(hard.lower - cx, cx - hard.upper) / norms
-    assert scaled.max() <= 1e-9
+    assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9  # scaled by the row norms
 
 
 @pytest.mark.parametrize("tag", ["2_131", "3_77"])

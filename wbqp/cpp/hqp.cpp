@@ -1014,6 +1014,12 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     for (int s : skipped_) in_w_[s] = 0;
     skipped_.clear();
   };
+  // res_ ← K w − d and grad_ ← Kᵀ res_, the objective's gradient at w
+  auto gradient = [&]() {
+    res_.head(nk) = -d_.head(nk);
+    res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
+    grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
+  };
   Index dropped = -1;  // the candidate dropped by the last iteration
   // A row dropped for its multiplier and taken back at once (a zero step) three times is kept
   // for the rest of this QP: its multiplier is below what the working set can resolve, and
@@ -1050,9 +1056,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
         // nullspace, p = −t Q₂Q₂ᵀ∇, leaves that row (its multiplier had the wrong sign) and
         // lowers the objective; t is its exact step, ∇ᵀp = −t‖Q₂ᵀ∇‖², pᵀKᵀKp = t²‖K Q₂Q₂ᵀ∇‖².
         const Index kw = wqr_.size, nf = nvar - kw;
-        res_.head(nk) = -d_.head(nk);
-        res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
-        grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
+        gradient();
         tmp2_.head(nf).noalias() = wqr_.Q.block(0, kw, nvar, nf).transpose() * grad_.head(nvar);
         tmp2_.head(nf) *= -1.0;
         p_.head(nvar).noalias() = wqr_.Q.block(0, kw, nvar, nf) * tmp2_.head(nf);
@@ -1086,9 +1090,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       converged = true;
       break;
     }
-    res_.head(nk) = -d_.head(nk);
-    res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
-    grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
+    gradient();
     const Index kw = wqr_.size;
     nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
     wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
