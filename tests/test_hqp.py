@@ -273,8 +273,24 @@ def test_bad_level(kwargs, message):
 
 
 def test_mismatched_levels_named():
-    with pytest.raises(InvalidInput, match="disagree on the number of variables"):
+    with pytest.raises(InvalidInput, match=r"disagree on the number of variables: \[\('a', 2\), \('b', 3\)\]"):
         hqp.solve([hqp.Level(A=np.eye(2), b=np.zeros(2), name="a"), hqp.Level(A=np.eye(3), b=np.zeros(3), name="b")])
+    hard = hqp.Level(C=np.eye(3), lower=-np.ones(3), upper=np.ones(3), name="bounds")
+    with pytest.raises(InvalidInput, match="'bounds', 3"):
+        hqp.solve([hqp.Level(A=np.eye(2), b=np.zeros(2), name="a")], hard)
+
+
+@pytest.mark.parametrize(
+    "levels, message",
+    [
+        (hqp.Level(A=np.eye(2), b=np.zeros(2)), "levels must be a list of hqp.Level, got Level"),
+        ([hqp.Level(A=np.eye(2), b=np.zeros(2)), np.eye(2)], r"levels\[1\] is a ndarray, not an hqp.Level"),
+        ([], "the hierarchy has no rows"),
+    ],
+)
+def test_bad_hierarchy(levels, message):
+    with pytest.raises(InvalidInput, match=message):
+        hqp.solve(levels)
 
 
 def test_infeasible_hard_constraints():

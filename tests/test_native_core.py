@@ -125,6 +125,19 @@ def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
     assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9  # scaled by the row norms
 
 
+@pytest.mark.xfail(strict=True, reason="open (docs/hqp.md, Status): the step's least squares drops light slack rows")
+def test_light_slacks_beside_a_heavy_one():
+    """A well-scaled level whose three inequality rows have norms 5.7e-6, 1.3e6 and 1.7e-3, so that
+    their slacks are weighted alike (held out, seed 4 #89). The working set's step judges the rank
+    of K·Q₂ against its largest pivot and drops the two light slack rows as dependent: the active
+    set stops with the gradient 2.8e-4 off zero on its nullspace, level 1 at 9.53324 against the
+    9.53312 that the Python cascades find."""
+    levels, hard = _stored("4_89")
+    sol = hqp.solve(levels[:1], hard, backend="native")
+    ref = hqp.solve(levels[:1], hard, backend="nullspace")
+    assert lexicographic_ok(sol.costs, ref.costs, 1e-6), (sol.costs, ref.costs)
+
+
 @pytest.mark.parametrize("tag", ["2_131", "3_77"])
 def test_a_heavily_weighted_slack_does_not_hide_the_other_multipliers(tag):
     """A level whose inequality rows have norms of 1e7 (their slacks weighted alike): one round-off

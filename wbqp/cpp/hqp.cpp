@@ -29,6 +29,36 @@ inline void grow(MatrixXd& m, Index rows, Index cols) {
 inline void grow(VectorXd& v, Index size) {
   if (v.size() < size) v.resize(size);
 }
+
+// The Householder reflection H = I − τ v vᵀ, v = [1; ess] (ess: m − 1 entries), applied to the
+// columns (left) or rows (right) of a column-major block, with Eigen's packet dot and axpy.
+// On the small blocks of this solver they run fewer instructions than Eigen's
+// applyHouseholderOn*, which goes through its general matrix-vector product and then a
+// rank-1 update: 9 % fewer on a bounded solve of benchmarks/hqp_random.py (callgrind).
+template <class Block>
+inline void reflect_left(Block&& a, const double* ess, double tau) {
+  const Index m = a.rows() - 1;
+  if (tau == 0.0 || a.rows() == 0) return;
+  const Eigen::Map<const VectorXd> v(ess, m);
+  for (Index c = 0; c < a.cols(); ++c) {
+    double* col = &a.coeffRef(0, c);
+    Eigen::Map<VectorXd> tail(col + 1, m);
+    const double s = tau * (col[0] + v.dot(tail));
+    col[0] -= s;
+    tail -= s * v;
+  }
+}
+template <class Block>
+inline void reflect_right(Block&& a, const double* ess, double tau, double* work) {
+  const Index m = a.cols() - 1, k = a.rows();
+  if (tau == 0.0 || a.cols() == 0) return;
+  Eigen::Map<VectorXd> t(work, k);
+  t = a.col(0);
+  for (Index j = 0; j < m; ++j) t += ess[j] * a.col(j + 1);
+  t *= tau;
+  a.col(0) -= t;
+  for (Index j = 0; j < m; ++j) a.col(j + 1) -= ess[j] * t;
+}
 }  // namespace
 
 // ------------------------------------------------------------------ PivotedQR
@@ -77,8 +107,7 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
     A.col(j).tail(rows - j).makeHouseholderInPlace(tau[j], beta);
     A(j, j) = beta;
     if (j + 1 < cols)
-      A.bottomRightCorner(rows - j, cols - j - 1)
-          .applyHouseholderOnTheLeft(A.col(j).tail(rows - j - 1), tau[j], work.data());
+      reflect_left(A.bottomRightCorner(rows - j, cols - j - 1), &A.coeffRef(j + 1, j), tau[j]);
     rank = j + 1;
     if (pivot) {  // LAPACK's norm downdate, recomputed where cancellation would spoil it
       for (Index c = j + 1; c < cols; ++c) {
@@ -107,20 +136,17 @@ void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double ra
 
 void PivotedQR::apply_qt(Eigen::Ref<MatrixXd> v) const {
   for (Index j = 0; j < rank; ++j)
-    v.bottomRows(rows - j).applyHouseholderOnTheLeft(a.col(j).segment(j + 1, rows - j - 1), tau[j],
-                                                     const_cast<double*>(work.data()));
+    reflect_left(v.bottomRows(rows - j), a.col(j).data() + j + 1, tau[j]);
 }
 
 void PivotedQR::apply_q(Eigen::Ref<MatrixXd> v, Index count) const {
   for (Index j = (count >= 0 ? count : rank) - 1; j >= 0; --j)
-    v.bottomRows(rows - j).applyHouseholderOnTheLeft(a.col(j).segment(j + 1, rows - j - 1), tau[j],
-                                                     const_cast<double*>(work.data()));
+    reflect_left(v.bottomRows(rows - j), a.col(j).data() + j + 1, tau[j]);
 }
 
 void PivotedQR::apply_q_right(Eigen::Ref<MatrixXd> z, Index count) const {
   for (Index j = 0; j < (count >= 0 ? count : rank); ++j)
-    z.rightCols(rows - j).applyHouseholderOnTheRight(a.col(j).segment(j + 1, rows - j - 1), tau[j],
-                                                     const_cast<double*>(work.data()));
+    reflect_right(z.rightCols(rows - j), a.col(j).data() + j + 1, tau[j], const_cast<double*>(work.data()));
 }
 
 // ------------------------------------------------------------------ LeastSquares
@@ -244,8 +270,8 @@ bool WorkingSetQR::add(const Eigen::Ref<const VectorXd>& g, double tol) {
   double tau, beta;
   v.segment(w, nvar - w).makeHouseholderInPlace(tau, beta);
   const Index m = nvar - w;
-  Q.block(0, w, nvar, m).applyHouseholderOnTheRight(v.segment(w + 1, m - 1), tau, work.data());
-  if (nk) KQ.block(0, w, nk, m).applyHouseholderOnTheRight(v.segment(w + 1, m - 1), tau, work.data());
+  reflect_right(Q.block(0, w, nvar, m), v.data() + w + 1, tau, work.data());
+  if (nk) reflect_right(KQ.block(0, w, nk, m), v.data() + w + 1, tau, work.data());
   R.block(0, w, w, 1) = v.head(w);
   R(w, w) = beta;
   size = w + 1;
@@ -517,6 +543,20 @@ double HierarchySolver::hard_violation(const Eigen::Ref<const VectorXd>& x) cons
 }
 
 void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out) {
+  solve_levels(n, hard, levels, out);
+  // finite input gives finite x (the Python side refuses anything else); the guard below
+  // keeps a numerical breakdown from ever reaching the caller as NaN
+  const bool partial_bad = out.code == kLevelFailed && !out.partial.allFinite();
+  if (!out.x.allFinite() || partial_bad) {
+    out.code = kNonFinite;
+    out.message = "the solve produced a non-finite x";
+    out.x.setZero();
+    out.costs.setZero();
+    out.hard_violation = hard_violation(out.x);
+  }
+}
+
+void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out) {
   reserve(n, hard, levels);
   load(n, hard, levels);
   const int p = static_cast<int>(levels.size());

@@ -67,7 +67,7 @@ struct Settings {
   int max_iter_factor = 6;       // active-set iterations per level ≤ factor·(vars + rows) + 20
 };
 
-enum Code : int { kOk = 0, kLevelFailed = 1, kInfeasibleHard = 2 };
+enum Code : int { kOk = 0, kLevelFailed = 1, kInfeasibleHard = 2, kNonFinite = 3 };
 
 struct Result {
   int code = kOk;
@@ -157,7 +157,8 @@ class HierarchySolver {
   explicit HierarchySolver(const Settings& settings = Settings()) : s_(settings) {}
 
   /// Solve; `levels` and `hard` are views valid for the call. Never throws on numerical
-  /// failure: the code in `out` says what happened and out.x is always finite.
+  /// failure: the code in `out` says what happened and out.x is always finite (kNonFinite:
+  /// a breakdown that would have returned NaN or inf, x = 0).
   void solve(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out);
 
   /// Forget the kept active sets (the next solve starts cold).
@@ -181,6 +182,7 @@ class HierarchySolver {
   static constexpr int kAnyOwner = -3;  // feasible_rows: rows of any owner
   static constexpr int kNoOwner = -2;   // the final step has no rows of its own
 
+  void solve_levels(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out);
   void reserve(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
   void load(Index n, const LevelView& hard, const std::vector<LevelView>& levels);
   // every row with this state (and owner, unless kAnyOwner) holds at x within feas_tol

@@ -122,12 +122,17 @@ struct Solver {
     }
     nb::object partial = nb::none();
     if (result.code == wbqp::kLevelFailed && result.failed_level > 1) partial = nb::cast(to_numpy(result.partial));
+    // info as Solver returns it: the figures, and what the core has checked (finite x, hard
+    // rows on their scaled tolerance) and computed (the level costs), so Python adds nothing
     nb::dict info;
     info["iterations"] = result.iterations;
     info["qp_levels"] = result.qp_levels;
     info["minimum_norm"] = result.minimum_norm;
-    return nb::make_tuple(result.code, to_numpy(result.x), to_numpy(result.costs), result.hard_violation,
-                          result.failed_level, partial, result.least_squares, info, result.message);
+    info["path"] = result.least_squares ? "least-squares" : "active-set";
+    info["costs"] = to_numpy(result.costs);
+    info["hard_violation"] = result.hard_violation;
+    info["checked"] = true;
+    return nb::make_tuple(result.code, to_numpy(result.x), info, result.failed_level, partial, result.message);
   }
 };
 
@@ -145,11 +150,12 @@ NB_MODULE(_core, m) {
   nb::class_<Solver>(m, "HierarchySolver")
       .def(nb::init<const wbqp::Settings&>(), nb::arg("settings") = wbqp::Settings())
       .def("solve", &Solver::solve, nb::arg("n"), nb::arg("hard").none(), nb::arg("levels"),
-           "Solve; returns (code, x, costs, hard_violation, failed_level, partial, least_squares, info, message).")
+           "Solve; returns (code, x, info, failed_level, partial, message).")
       .def("reset", [](Solver& s) { s.solver.reset(); }, "Forget the kept active sets.");
   m.attr("OK") = static_cast<int>(wbqp::kOk);
   m.attr("LEVEL_FAILED") = static_cast<int>(wbqp::kLevelFailed);
   m.attr("INFEASIBLE_HARD") = static_cast<int>(wbqp::kInfeasibleHard);
+  m.attr("NON_FINITE") = static_cast<int>(wbqp::kNonFinite);
   nb::dict build;
   build["build_type"] = WBQP_BUILD_TYPE;
   build["native_arch"] = static_cast<bool>(WBQP_NATIVE_ARCH);

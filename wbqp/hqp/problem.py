@@ -214,17 +214,19 @@ def check_hierarchy(levels, hard) -> int:
     """Validate a hierarchy; return the number of variables n."""
     if not isinstance(levels, (list, tuple)):
         raise InvalidInput(f"levels must be a list of hqp.Level, got {type(levels).__name__}")
-    all_levels = list(levels) + ([hard] if hard is not None else [])
+    all_levels = (*levels, hard) if hard is not None else levels
+    n = None
     for i, lvl in enumerate(all_levels):
         if not isinstance(lvl, Level):
             raise InvalidInput(f"levels[{i}] is a {type(lvl).__name__}, not an hqp.Level")
-    ns = {(lvl.name or f"#{i + 1}", lvl.n) for i, lvl in enumerate(all_levels) if lvl.n is not None}
-    sizes = {n for _, n in ns}
-    if not sizes:
+        if lvl.n is not None and lvl.n != n:
+            if n is not None:
+                ns = {(lvl.name or f"#{i + 1}", lvl.n) for i, lvl in enumerate(all_levels) if lvl.n is not None}
+                raise InvalidInput(f"levels disagree on the number of variables: {sorted(ns, key=str)}")
+            n = lvl.n
+    if n is None:
         raise InvalidInput("the hierarchy has no rows: the number of variables is unknown")
-    if len(sizes) > 1:
-        raise InvalidInput(f"levels disagree on the number of variables: {sorted(ns, key=str)}")
-    return sizes.pop()
+    return n
 
 
 def hard_violation(hard: Level | None, x: np.ndarray) -> float:

@@ -48,22 +48,22 @@ class Solver:
             status = ["optimal"] * (level - 1) + ["failed"] + ["not solved"] * (len(levels) - level)
             info = {}
         info["solve_time_s"] = time.perf_counter() - t0
+        if info.pop("checked", False):  # native: x finite, hard rows checked and costs computed in C++
+            return Solution(x, info.pop("costs"), status, info.pop("hard_violation"), self.backend.name, info)
         x = np.asarray(x, dtype=float)
         if not np.isfinite(x.sum()) and not np.isfinite(x).all():  # one sum when finite
             raise NoSolutionFound(0, self.backend.name, "the backend returned a non-finite x")
         viol = info.pop("hard_violation", None)  # a backend that checked its x reports it
         if viol is None:
             viol = hard_violation(hard, x)
-        # a backend that judged feasibility itself (on rows scaled to unit norm) has said so
-        checked_by_backend = info.pop("hard_checked", False)
-        if viol > self.hard_tol and self.backend.name != "pinv" and not checked_by_backend:
+        if viol > self.hard_tol and self.backend.name != "pinv":
             raise InfeasibleHardConstraints(
                 f"the hard rows do not hold (max violation {viol:.3g} > hard_tol {self.hard_tol:g}) with backend {self.backend.name!r}"
             )
         level_costs = info.pop("costs", None)
         if level_costs is None:
             level_costs = np.array([lvl.cost(x) for lvl in levels]) if costs else np.zeros(0)
-        return Solution(x=x, costs=level_costs, status=status, hard_violation=viol, backend=self.backend.name, info=info)
+        return Solution(x, level_costs, status, viol, self.backend.name, info)
 
 
 def solve(levels: list[Level], hard: Level | None = None, backend: str = "default", **options) -> Solution:

@@ -80,21 +80,22 @@ class NativeBackend(Backend):
         self.core.reset()
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
-        """(x, status, info), with ``info["costs"]`` (p,) f_k(x) and ``info["hard_violation"]`` computed in C++."""
+        """(x, status, info); ``info`` from the core: ``iterations``, ``qp_levels``, ``minimum_norm``,
+        ``path``, ``costs`` (p,) f_k(x), ``hard_violation`` and ``checked`` (x is finite and keeps
+        the hard rows on their scaled tolerance: :class:`Solver` checks nothing again)."""
         try:
             try:  # the arrays as they are; the core reads them in place (~0.1 µs each)
                 out = self.core.solve(n, None if hard is None else _view(hard), [_view(lvl) for lvl in levels])
             except TypeError:  # an array that is not float64 C-contiguous (a strided view): copies
                 out = self.core.solve(n, None if hard is None else _pack(hard), [_pack(lvl) for lvl in levels])
-            code, x, costs, viol, failed, partial, lsq, info, message = out
         except (RuntimeError, ValueError, TypeError) as exc:  # a contract the Python side missed
             raise NoSolutionFound(1, self.name, f"the native core refused the data: {exc}") from None
-        if code == _core.INFEASIBLE_HARD:
-            raise InfeasibleHardConstraints(f"the hard rows admit no solution (native: {message})")
-        if code == _core.LEVEL_FAILED:
-            raise NoSolutionFound(failed, self.name, message, partial=partial)
-        info["path"] = "least-squares" if lsq else "active-set"
-        info["costs"] = costs
-        info["hard_violation"] = viol
-        info["hard_checked"] = True
+        code, x, info, failed, partial, message = out
+        if code:
+            if code == _core.INFEASIBLE_HARD:
+                raise InfeasibleHardConstraints(f"the hard rows admit no solution (native: {message})")
+            if code == _core.LEVEL_FAILED:
+                raise NoSolutionFound(failed, self.name, message, partial=partial)
+            # NON_FINITE: a numerical breakdown the core caught, at no level it can name (partial: x = 0)
+            raise NoSolutionFound(1, self.name, message)
         return x, ["optimal"] * len(levels), info
