@@ -125,17 +125,19 @@ def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
     assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9  # scaled by the row norms
 
 
-@pytest.mark.xfail(strict=True, reason="open (docs/hqp.md, Status): the step's least squares drops light slack rows")
 def test_light_slacks_beside_a_heavy_one():
     """A well-scaled level whose three inequality rows have norms 5.7e-6, 1.3e6 and 1.7e-3, so that
-    their slacks are weighted alike (held out, seed 4 #89). The working set's step judges the rank
-    of K·Q₂ against its largest pivot and drops the two light slack rows as dependent: the active
-    set stops with the gradient 2.8e-4 off zero on its nullspace, level 1 at 9.53324 against the
-    9.53312 that the Python cascades find."""
+    their slacks were weighted alike (held out, seed 4 #89). As entries of the objective those
+    weights made the working set's step judge the two light slacks dependent on the heavy one
+    (its rank test is relative to the largest pivot): the active set stopped with the gradient
+    2.8e-4 off zero on its nullspace, level 1 at 9.53324 against the 9.53312 that the Python
+    cascades find. The slacks are now in the units of their cost (weight × violation)."""
     levels, hard = _stored("4_89")
-    sol = hqp.solve(levels[:1], hard, backend="native")
-    ref = hqp.solve(levels[:1], hard, backend="nullspace")
-    assert lexicographic_ok(sol.costs, ref.costs, 1e-6), (sol.costs, ref.costs)
+    sol = hqp.solve(levels, hard, backend="native")
+    for other in ("nullspace", "cascade-daqp"):
+        ref = hqp.solve(levels, hard, backend=other)
+        assert lexicographic_ok(sol.costs, ref.costs, 1e-6), (other, sol.costs, ref.costs)
+    assert sol.hard_violation <= 1e-9
 
 
 @pytest.mark.parametrize("tag", ["2_131", "3_77"])

@@ -812,11 +812,12 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
 
 // ------------------------------------------------------------------ the level QP
 //
-// Variables w = [y; s] (r free coordinates, m slacks of the level's own inequality rows).
-// min ½‖K w − d‖² s.t. the rows of 𝓘 (in y) and l ≤ C(x₀ + Z y) − s ≤ u. A primal
-// active-set method: w = 0 with s the current violations is feasible (x₀ keeps 𝓘). Each
-// iteration solves the equality-constrained problem on the working set W in the nullspace
-// of its rows (the minimum-norm step), steps to it or to the first row it would break
+// Variables w = [y; s] (r free coordinates, m slacks of the level's own inequality rows, each
+// weight × violation). min ½‖K w − d‖² s.t. the rows of 𝓘 (in y) and l ≤ C(x₀ + Z y) − s/ω ≤ u
+// (ω the slack weights). A primal active-set method: w = 0 with s the current weighted
+// violations is feasible (x₀ keeps 𝓘). Each iteration solves the equality-constrained
+// problem on the working set W in the nullspace of its rows (the minimum-norm step), steps
+// to it or to the first row it would break
 // (which joins W), and at a minimiser drops the row whose multiplier has the wrong sign.
 // The objective is only semi-definite; the least-squares step of a working set is still
 // well defined and the objective falls strictly on every non-degenerate step.
@@ -871,7 +872,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     if (m) {
       K_.block(nk, 0, m, r).setZero();
       K_.block(nk, r, m, m).setZero();
-      for (Index j = 0; j < m; ++j) K_(nk + j, r + j) = rows_[own_[j]].weight;
+      for (Index j = 0; j < m; ++j) K_(nk + j, r + j) = level >= 0 ? 1.0 : rows_[own_[j]].weight;
       d_.segment(nk, m).setZero();
       nk += m;
     }
@@ -922,9 +923,20 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   for (Index j = 0; j < m; ++j) {
     const Index i = own_[j];
     add_candidate(i);
-    Gq_(nc - 1, r + j) = -1.0;
+    // a level's slack in the units of its cost, weight × violation: slack weights span the row
+    // norms (1e-6 beside 1e6 on the degenerate benchmark), and as entries of K they made the
+    // step's rank test drop the light slacks and stop a level 1.3e-5 above its optimum. Phase 1
+    // (the hard rows' violation) keeps its slacks in the rows' units: it only looks for a zero
+    const double wt = level >= 0 ? rows_[i].weight : 1.0;
+    Gq_(nc - 1, r + j) = -1.0 / wt;
     const double gx = gx_[i];
-    w_[r + j] = gx - std::min(std::max(gx, rows_[i].lo), rows_[i].hi);  // the violation: the row holds
+    w_[r + j] = wt * (gx - std::min(std::max(gx, rows_[i].lo), rows_[i].hi));  // the violation: the row holds
+    if (level >= 0) {  // the row in (y, s) back to unit norm, as the tolerances and the span tests expect
+      const double nu = Gq_.row(nc - 1).head(nvar).norm();
+      Gq_.row(nc - 1).head(nvar) /= nu;
+      loq_[nc - 1] /= nu;
+      hiq_[nc - 1] /= nu;
+    }
   }
   in_w_.assign(nc, 0);
 
