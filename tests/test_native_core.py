@@ -125,6 +125,17 @@ def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
     assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9  # scaled by the row norms
 
 
+@pytest.mark.parametrize("backend", ["native", "nullspace"])
+def test_minimum_norm_step_when_no_level_froze_a_coordinate(backend):
+    """Level 1 (x ≥ 0) holds at the point phase 1 finds for the hard row x ≥ 1 and freezes
+    nothing: the final minimum-norm step then works in all of x. Its objective ‖x₀ + y‖ had
+    the sign of x₀ flipped in that case, and `native` returned x = 2 instead of 1."""
+    hard = hqp.Level(C=[[1.0], [1.0]], lower=[1.0, -np.inf], upper=[np.inf, 3.0], name="1 <= x <= 3")
+    sol = hqp.solve([hqp.Level(C=[[1.0]], lower=[0.0], upper=[np.inf])], hard, backend=backend)
+    np.testing.assert_allclose(sol.x, [1.0], atol=1e-12)
+    assert sol.info.get("minimum_norm", True)
+
+
 def test_light_slacks_beside_a_heavy_one():
     """A well-scaled level whose three inequality rows have norms 5.7e-6, 1.3e6 and 1.7e-3, so that
     their slacks were weighted alike (held out, seed 4 #89). As entries of the objective those

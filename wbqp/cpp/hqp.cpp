@@ -503,6 +503,13 @@ void HierarchySolver::to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref
     out.noalias() = rows * Z_.topLeftCorner(n_, r_);
 }
 
+void HierarchySolver::free_coords(const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> out) const {
+  if (z_identity_)
+    out = x;
+  else
+    out.noalias() = Z_.topLeftCorner(n_, r_).transpose() * x;
+}
+
 void HierarchySolver::add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const {
   if (z_identity_)
     x += y;
@@ -708,10 +715,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
         ls_.solve_row_space(c_.head(me), u_.head(k_rank));
         if (damping_[k] > 0.0 || step_limit_[k] < kInf) {
           // damping and limit act on the level's component of the whole x (x₀'s included)
-          if (z_identity_)
-            zx_.head(r_) = x0;
-          else
-            zx_.head(r_).noalias() = Z_.topLeftCorner(n, r_).transpose() * x0;
+          free_coords(x0, zx_.head(r_));
           ls_.qr.apply_qt(zx_.head(r_));
           off_.head(k_rank) = zx_.head(k_rank);
           const double radius = step_limit_[k];
@@ -835,12 +839,9 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   // the objective rows
   Index nk = 0;
   if (final_step) {
-    K_.topLeftCorner(r, nvar).setIdentity();
-    if (z_identity_)
-      d_.head(r) = -x0_.head(n);
-    else
-      d_.head(r).noalias() = Z_.topLeftCorner(n, r).transpose() * x0_.head(n);
-      d_.head(r) = -d_.head(r);
+    K_.topLeftCorner(r, nvar).setIdentity();  // ‖x₀ + Z y‖ = ‖y − d‖ on the free part, d = −Zᵀx₀
+    free_coords(x0_.head(n), d_.head(r));
+    d_.head(r) *= -1.0;
     nk = r;
   } else {
     if (me) {
@@ -885,10 +886,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       K_.block(nk, 0, r, r).setIdentity();
       K_.block(nk, 0, r, r) *= lam;
       K_.block(nk, r, r, m).setZero();
-      if (z_identity_)
-        d_.segment(nk, r) = x0_.head(n);
-      else
-        d_.segment(nk, r).noalias() = Z_.topLeftCorner(n, r).transpose() * x0_.head(n);
+      free_coords(x0_.head(n), d_.segment(nk, r));
       d_.segment(nk, r) *= -lam;
       nk += r;
     }

@@ -189,6 +189,7 @@ class HierarchySolver {
   bool feasible_rows(const Eigen::Ref<const VectorXd>& x, int owner, int state);
   void shrink_basis(const PivotedQR& qr, Index count = -1);  // Z ← (Z Q)[:, k:], k = count or the rank
   void to_free(const Eigen::Ref<const MatrixXd>& rows, Eigen::Ref<MatrixXd> out) const;  // rows·Z
+  void free_coords(const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> out) const;  // Zᵀx
   void add_free_step(const Eigen::Ref<const VectorXd>& y, Eigen::Ref<VectorXd> x) const;  // x += Z y
   // The active-set QP of one level (−1: phase 1 on the hard rows, p: the final minimum-norm
   // step) in (y, s); its solution in w_. Returns false when the iterations do not converge.
