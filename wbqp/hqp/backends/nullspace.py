@@ -227,7 +227,7 @@ class NullspaceBackend(Backend):
             if M is None and m == 0:
                 status.append("optimal")  # nothing this level can still change
                 continue
-            Q, k_rank, lam, s = np.eye(r), 0, lvl.damping, None
+            Q, k_rank, lam = np.eye(r), 0, lvl.damping
             if M is not None:
                 z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
                 if lvl.damping or lvl.step_limit < np.inf:
