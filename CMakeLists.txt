@@ -50,16 +50,33 @@ if(NOT WBQP_PINOCCHIO_INCLUDE OR NOT WBQP_PINOCCHIO_LIBRARY)
 endif()
 message(STATUS "wbqp: cmeel prefix ${WBQP_CMEEL_PREFIX}")
 
-# NOMINSIZE: nanobind builds with -Os otherwise, 3x slower on pinocchio's algorithms (measured).
-nanobind_add_module(_core NOMINSIZE wbqp/cpp/module.cpp wbqp/cpp/hqp.cpp)
-target_include_directories(_core SYSTEM PRIVATE "${WBQP_CMEEL_PREFIX}/include/eigen3" "${WBQP_CMEEL_PREFIX}/include")
-target_compile_definitions(_core PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_PARALLELIZE)
+# Two builds of the same sources: _core for any x86-64 (or any other CPU), and _core_avx2 with
+# AVX2 and FMA (x86-64-v3), which wbqp loads when the CPU has them (wbqp/hqp/backends/native.py):
+# Eigen's kernels then take 4 doubles a step and fuse multiply and add, 30 % fewer
+# instructions per solve. A separate module, not -march=native: the wheel runs anywhere, and
+# each module keeps its own Eigen instantiations (nanobind builds with hidden visibility).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" WBQP_HAVE_AVX2_FLAGS)
+option(WBQP_AVX2 "Also build wbqp._core_avx2 (AVX2 + FMA), loaded at run time on CPUs that have them" ON)
+
+function(wbqp_core name)
+  # NOMINSIZE: nanobind builds with -Os otherwise, 3x slower on pinocchio's algorithms (measured).
+  # NB_DOMAIN: each module its own registry of bound types (they bind the same C++ types)
+  nanobind_add_module(${name} NOMINSIZE NB_DOMAIN ${name} wbqp/cpp/module.cpp wbqp/cpp/hqp.cpp)
+  target_include_directories(${name} SYSTEM PRIVATE "${WBQP_CMEEL_PREFIX}/include/eigen3" "${WBQP_CMEEL_PREFIX}/include")
+  target_compile_definitions(${name} PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_PARALLELIZE WBQP_MODULE=${name}
+                                             WBQP_NATIVE_ARCH=$<BOOL:${WBQP_NATIVE_ARCH}>
+                                             WBQP_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  install(TARGETS ${name} LIBRARY DESTINATION wbqp)
+endfunction()
+
+wbqp_core(_core)
 if(WBQP_NATIVE_ARCH)
   target_compile_options(_core PRIVATE -march=native)
+elseif(WBQP_AVX2 AND WBQP_HAVE_AVX2_FLAGS AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  wbqp_core(_core_avx2)
+  target_compile_options(_core_avx2 PRIVATE -mavx2 -mfma)
 endif()
-target_compile_definitions(_core PRIVATE WBQP_NATIVE_ARCH=$<BOOL:${WBQP_NATIVE_ARCH}>
-                                         WBQP_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
-install(TARGETS _core LIBRARY DESTINATION wbqp)
 # the shipped data: robot descriptions and stack files (see wbqp/_paths.py)
 install(DIRECTORY robots/ DESTINATION wbqp/_robots FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
 install(DIRECTORY tasks/ DESTINATION wbqp/_stacks FILES_MATCHING PATTERN "*.yaml")

@@ -20,7 +20,8 @@ The table is printed and written, dated, to ``--out``.
 ``--pair`` measures only the default backend against the bare DAQP call on the bounded case,
 the two alternating in a random order on each instance: the median of each one's best of 5
 calls (warm caches) and of single calls (each right after the other's), three repeats. It is
-printed, not written.
+printed and written, dated, to ``--out`` (``hqp_pair_<date>.md``). This is the protocol of issue
+#9's speed bar: the default backend and one bare DAQP call, on the same data, in the same run.
 """
 
 from __future__ import annotations
@@ -64,13 +65,22 @@ def bare_daqp(levels, hard):
     return lambda: daqp.solve(None, None, A, bu, bl, sense, break_points=bp)
 
 
-def pair(instances: int) -> None:
+def _core_name() -> str:
+    return hqp.Solver("native").backend.module.__name__
+
+
+def pair(instances: int, out: Path) -> None:
     """The default backend against the bare DAQP call alone, alternating (see the module docstring)."""
+    lines = [f"# hqp_random --pair — {datetime.date.today().isoformat()}", "",
+             f"`python benchmarks/hqp_random.py --pair --instances {instances}` (core {_core_name()}): the bounded "
+             "case, `default` and the bare DAQP call alternating in a random order on each instance; median µs "
+             "per solve over the instances, three repeats.", "",
+             "| repeat | calls | default µs | bare DAQP µs | ratio |", "| ---: | --- | ---: | ---: | ---: |"]
     rng = np.random.default_rng(2019)
     cases = [instance(rng, "bounded") for _ in range(instances)]
     calls = [bare_daqp(levels, hard) for levels, hard in cases]
     solver, order = hqp.Solver(), np.random.default_rng(1)
-    for _ in range(3):
+    for repeat in range(3):
         for label, reps in (("best of 5", 5), ("single calls", 1)):
             best = {"bare DAQP": [], "default": []}
             for (levels, hard), call in zip(cases, calls):
@@ -87,6 +97,9 @@ def pair(instances: int) -> None:
                     best[name].append(t[name])
             d, n = (np.median(best[k]) * 1e6 for k in ("bare DAQP", "default"))
             print(f"bounded, {label:12s}: default {n:6.1f} µs, bare DAQP {d:6.1f} µs, ratio {n / d:.2f}")
+            lines.append(f"| {repeat + 1} | {label} | {n:.1f} | {d:.1f} | {n / d:.2f} |")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"hqp_pair_{datetime.date.today().isoformat()}.md").write_text("\n".join(lines) + "\n")
 
 
 def main() -> None:
@@ -97,7 +110,7 @@ def main() -> None:
     args = parser.parse_args()
     warnings.simplefilter("ignore")
     if args.pair:
-        return pair(args.instances)
+        return pair(args.instances, args.out)
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover
@@ -152,7 +165,7 @@ def main() -> None:
     lines = [
         f"# hqp_random — {date}",
         "",
-        f"`python benchmarks/hqp_random.py --instances {args.instances}`; n = {N}, levels {SIZES} (equality), "
+        f"`python benchmarks/hqp_random.py --instances {args.instances}` (core {_core_name()}); n = {N}, levels {SIZES} (equality), "
         "hard bounds on x. Times per solve in µs; ratio = median / median of the bare DAQP call in the same run "
         "(shuffled with the backends, a new order per instance); "
         "gap = worst max_k |f_k − f_k*| / max(1, f_k*) against the reference; hard = worst hard-row violation.",

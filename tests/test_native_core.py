@@ -1,4 +1,5 @@
-"""The native core (wbqp._core): no allocation in a steady state, determinism, warm starts, bad input."""
+"""The native core (wbqp._core, wbqp._core_avx2): no allocation in a steady state, determinism, the two
+builds, warm starts, bad input."""
 
 from __future__ import annotations
 
@@ -50,15 +51,61 @@ def _cases(family, count):
     return [FAMILIES[family](rng) for _ in range(count)]
 
 
+@pytest.mark.parametrize("core", ["auto", "baseline"])
 @pytest.mark.parametrize("family", sorted(FAMILIES))
-def test_the_same_inputs_give_bitwise_the_same_x(family):
+def test_the_same_inputs_give_bitwise_the_same_x(family, core):
     """Two solvers fed the same sequence of hierarchies (each warm-started from its last) agree bit
     for bit, and so does a cold solver on each one's first."""
-    a, b = hqp.Solver("native"), hqp.Solver("native")
+    a, b = hqp.Solver("native", core=core), hqp.Solver("native", core=core)
     cases = _cases(family, 40)
-    assert np.array_equal(hqp.Solver("native").solve(*cases[0]).x, hqp.Solver("native").solve(*cases[0]).x)
+    first = [hqp.Solver("native", core=core).solve(*cases[0]).x for _ in range(2)]
+    assert np.array_equal(*first)
     for levels, hard in cases:
         assert np.array_equal(a.solve(levels, hard).x, b.solve(levels, hard).x)
+
+
+def test_the_cpu_chooses_the_build():
+    """auto: the AVX2 + FMA build where the CPU runs it and the install has it; baseline: wbqp._core."""
+    from wbqp import _core
+    from wbqp.hqp.backends.native import load_core
+
+    assert load_core("baseline") is _core and _core.build_info["isa"] == "baseline"
+    auto = load_core("auto")
+    try:
+        from wbqp import _core_avx2
+    except ImportError:
+        _core_avx2 = None
+    if _core.cpu_has_avx2_fma() and _core_avx2 is not None:
+        assert auto is _core_avx2 and auto.build_info["isa"] == "avx2+fma"
+        assert load_core("avx2") is _core_avx2
+    else:
+        assert auto is _core
+        with pytest.raises(InvalidInput, match="avx2"):
+            load_core("avx2")
+    assert hqp.Solver("native").backend.module is auto  # WBQP_CORE unset in the tests
+
+
+def test_an_unknown_build_names_the_valid_ones(monkeypatch):
+    from wbqp.hqp.backends.native import load_core
+
+    with pytest.raises(InvalidInput, match="core='sse' .*valid: .*'auto', 'baseline', 'avx2'"):
+        hqp.Solver("native", core="sse")
+    monkeypatch.setenv("WBQP_CORE", "fastest")
+    with pytest.raises(InvalidInput, match="WBQP_CORE='fastest'"):
+        load_core()
+    with pytest.raises(InvalidInput, match="WBQP_CORE='fastest'"):
+        hqp.Solver("native")
+
+
+@pytest.mark.parametrize("family", sorted(FAMILIES))
+def test_the_two_builds_agree_to_round_off(family):
+    """The AVX2 build fuses multiply and add, so it is not bitwise the baseline's; on every family
+    the two give the same level costs (1e-9 relative) and the same x (1e-7)."""
+    fast, base = hqp.Solver("native", core="auto"), hqp.Solver("native", core="baseline")
+    for levels, hard in _cases(family, 40):
+        a, b = fast.solve(levels, hard), base.solve(levels, hard)
+        assert lexicographic_ok(a.costs, b.costs, 1e-9), (a.costs, b.costs)
+        np.testing.assert_allclose(a.x, b.x, atol=1e-7)
 
 
 def test_warm_starts_give_the_cold_answers_on_a_drifting_hierarchy():
@@ -163,3 +210,19 @@ def test_a_heavily_weighted_slack_does_not_hide_the_other_multipliers(tag):
         ref = hqp.solve(levels, hard, backend=other)
         assert lexicographic_ok(sol.costs, ref.costs, 1e-6), (other, sol.costs, ref.costs)
     assert sol.hard_violation <= 1e-9
+
+
+def test_a_warm_start_keeps_no_row_this_problem_does_not_hold():
+    """Held out: seed 1 #7, solved right after #6 by the same solver. Level 1 is damped and its rows
+    have norms up to 6e7, so the multipliers' round-off bound is in the hundreds. Rows the warm start
+    put in the working set then stayed on multipliers of the wrong sign below that bound, and
+    level 1 came back 1.5e-5 (relative) above the cold solve's 1925.88460. A row from the warm start
+    that no step of this problem has reached now leaves on a wrong sign of any size, once."""
+    solver = hqp.Solver("native")
+    solver.solve(*_stored("1_6"))
+    levels, hard = _stored("1_7")
+    warm, cold = solver.solve(levels, hard), hqp.Solver("native").solve(levels, hard)
+    assert warm.costs[0] == pytest.approx(1925.8846, rel=1e-6)
+    assert lexicographic_ok(warm.costs[:1], cold.costs[:1], 1e-6), (warm.costs, cold.costs)
+    assert warm.hard_violation <= 1e-9
+

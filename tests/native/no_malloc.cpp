@@ -3,8 +3,9 @@
 // Built with EIGEN_RUNTIME_NO_MALLOC and assertions on: after a first solve of each size (which
 // allocates the workspace), Eigen's heap allocations are forbidden and every other allocation
 // (std::vector growth, new) is counted by the operator new below. The solves then run on
-// different random hierarchies of the same sizes, cold and warm, equality-only and with
-// inequality levels, hard equalities and bounds, damping and step limits.
+// different random hierarchies, cold and warm, equality-only and with inequality levels, hard
+// equalities and bounds, damping and step limits; one in seven is smaller (n = 12 in a workspace
+// sized for 20), which the assertions check for blocks written at the workspace's width.
 #include <cstdio>
 #include <cstdlib>
 #include <new>
@@ -74,22 +75,28 @@ int main() {
   Result out;
   Problem P;
   long solves = 0, qp = 0;
-  // the first solve of the largest case allocates the workspace
+  const Index n_small = 12;
+  Result out_small;  // a Result per size: resizing its x would allocate (the solver's workspace does not)
+  // the first solve of the largest case allocates the workspace, the first small one its Result
   make(P, gen, n, 0.05, true, true);
   solver.solve(n, P.hard, P.levels, out);
+  make(P, gen, n_small, 0.05, true, true);
+  solver.solve(n_small, P.hard, P.levels, out_small);
   for (int round = 0; round < 200; ++round) {
     const double bound = (round % 3 == 0) ? 10.0 : (round % 3 == 1 ? 0.3 : 0.05);
-    make(P, gen, n, bound, round % 2 == 0, round % 4 < 2);
+    const Index size = round % 7 == 3 ? n_small : n;
+    make(P, gen, size, bound, round % 2 == 0, round % 4 < 2);
     if (round % 5 == 0) solver.reset();
+    Result& res = size == n ? out : out_small;
     Eigen::internal::set_is_malloc_allowed(false);
     g_counting = true;
-    solver.solve(n, P.hard, P.levels, out);
+    solver.solve(size, P.hard, P.levels, res);
     g_counting = false;
     Eigen::internal::set_is_malloc_allowed(true);
     ++solves;
-    qp += !out.least_squares;
-    if (out.code != kOk || !out.x.allFinite()) {
-      std::printf("solve %d failed: code %d %s\n", round, out.code, out.message.c_str());
+    qp += !res.least_squares;
+    if (res.code != kOk || !res.x.allFinite()) {
+      std::printf("solve %d failed: code %d %s\n", round, res.code, res.message.c_str());
       return 2;
     }
   }

@@ -358,6 +358,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   cand_.reserve(nc);
   pinned_.reserve(nc);
   in_w_.reserve(nc);
+  unproven_.reserve(nc);
   skipped_.reserve(nc);
   work_.reserve(R + 1);
   wqr_.reserve(R, nk);
@@ -409,7 +410,7 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
       }
       if (owner >= 0 && !(weight > 0.0)) row.state = 2;  // a weightless row costs nothing and binds nothing
       if (nrm > 0.0) {
-        G_.row(n_rows_) = g.transpose() / nrm;
+        G_.row(n_rows_).head(n) = g.transpose() / nrm;
         row.lo /= nrm;
         row.hi /= nrm;
         row.weight = weight * nrm;
@@ -937,6 +938,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     }
   }
   in_w_.assign(nc, 0);
+  unproven_.assign(nc, 0);
 
   auto side_ok = [&](Index c, int side) {
     return (side <= 0 && std::isfinite(loq_[c])) || (side >= 0 && std::isfinite(hiq_[c]));
@@ -1010,6 +1012,8 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       --warm_skip_[slot];
     } else {
       started = try_start(warm);
+      if (started)
+        for (const Active& a : work_) unproven_[a.row] = 1;
       warm_fails_[slot] = started ? 0 : std::min(warm_fails_[slot] + 1, 4);
       warm_skip_[slot] = (1 << warm_fails_[slot]) - 1;
     }
@@ -1128,7 +1132,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
           TRACE("  row %d kept from now on\n", cand_[block]);
         }
         w_.head(nvar) += alpha * p_.head(nvar);
-        try_add(block, block_side);
+        if (try_add(block, block_side)) unproven_[block] = 0;  // it blocked this problem's step: proven
         continue;
       }
       w_.head(nvar) += p_.head(nvar);
@@ -1182,8 +1186,26 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       }
     }
     if (worst < 0) {
-      converged = true;
-      break;
+      // A row the warm start put in W and no step of this problem has reached is held by the
+      // last problem's answer, not by this one's: with a multiplier of the wrong sign below the
+      // round-off (rows of norm 1e8 make that bound large) it leaves, once. A cold start would not
+      // have had it; kept, a damped level of the degenerate benchmark stopped 1.5e-5 above its
+      // optimum (seed 1 #7, warm-started from #6).
+      for (Index j = 0; j < kw; ++j) {
+        const int side = work_[j].side;
+        const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
+        if (!unproven_[work_[j].row] || !(wrong > 0.0)) continue;
+        if (std::find(pinned_.begin(), pinned_.end(), work_[j].row) != pinned_.end()) continue;
+        if (worst < 0 || wrong > worst_val) {
+          worst_val = wrong;
+          worst = j;
+        }
+      }
+      if (worst < 0) {
+        converged = true;
+        break;
+      }
+      unproven_[work_[worst].row] = 0;
     }
     TRACE("  drop row %d nu %.3e (threshold %.3e)\n", cand_[work_[worst].row], worst_val, tmp2_[worst]);
     in_w_[work_[worst].row] = 0;

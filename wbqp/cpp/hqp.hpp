@@ -241,6 +241,7 @@ class HierarchySolver {
   VectorXd loq_, hiq_, w_, p_, grad_, gq_w_, gq_p_, target_, nu_;
   std::vector<int> cand_;      // global row of each candidate
   std::vector<int> in_w_;      // per candidate: 0 not in W, else side code + 2
+  std::vector<int> unproven_;  // per candidate: 1 while a row the warm start put in W has not blocked a step
   std::vector<Active> work_;   // the working set (candidate indices)
   std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
   std::vector<int> pinned_;    // rows no longer dropped in this QP (see level_qp)

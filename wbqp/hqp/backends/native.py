@@ -16,12 +16,16 @@ step limits per level, the minimum-norm x of the last optimal set. The method, i
   change little from tick to tick);
 * inequality rows are normalised to unit norm, so the tolerances scale with the rows.
 
-Deterministic: the same input gives bitwise the same x; no path is chosen by time. The
+Deterministic: the same input gives bitwise the same x; no path is chosen by time (the one
+choice made at import, of the AVX2 build or the baseline one, depends on the CPU: see
+:func:`load_core`). The
 workspace is allocated on the first call and when sizes grow, never in a steady state.
 Non-finite input is refused in Python (:class:`wbqp.hqp.Level`) before it reaches C++.
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
@@ -29,11 +33,43 @@ from ...errors import InvalidInput
 from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
 from .base import Backend
 
+CORE_CHOICES = ("auto", "baseline", "avx2")
+
 try:
     from ... import _core
 except ImportError as exc:  # pragma: no cover - a broken install
     _core = None
     _IMPORT_ERROR = exc
+
+
+def load_core(choice: str | None = None):
+    """The compiled core to use: ``wbqp._core_avx2`` (AVX2 + FMA) on a CPU that has them, else
+    ``wbqp._core`` (any x86-64). ``choice`` (default: the environment variable ``WBQP_CORE``, else
+    ``"auto"``): ``"baseline"`` forces ``_core``, ``"avx2"`` requires ``_core_avx2``.
+
+    The choice depends on the CPU only, never on time, so a machine always runs the same code:
+    bitwise the same x for the same input. The two builds agree to round-off (FMA rounds once
+    where SSE2 rounds twice), not bitwise.
+    """
+    source = "the option core" if choice is not None else "WBQP_CORE"
+    choice = os.environ.get("WBQP_CORE", "auto") if choice is None else choice
+    if choice not in CORE_CHOICES:
+        raise InvalidInput(f"{source}={choice!r} is not a build of the native core; valid: {list(CORE_CHOICES)}")
+    if _core is None:  # pragma: no cover
+        raise InvalidInput(f"the native core wbqp._core is not built in this install ({_IMPORT_ERROR}); "
+                           "reinstall with `pip install -e .` (it needs a C++ compiler)")
+    if choice == "baseline" or (choice == "auto" and not _core.cpu_has_avx2_fma()):
+        return _core
+    try:
+        from ... import _core_avx2
+    except ImportError as exc:
+        if choice == "avx2":
+            raise InvalidInput(f"{source}='avx2', but wbqp._core_avx2 is not in this install ({exc}); "
+                               "it is built on x86-64 with a compiler that takes -mavx2 -mfma") from None
+        return _core
+    if not _core.cpu_has_avx2_fma():
+        raise InvalidInput(f"{source}='avx2', but this CPU lacks AVX2 or FMA; use 'auto' or 'baseline'")
+    return _core_avx2
 
 
 def _c(a):
@@ -52,28 +88,28 @@ def _pack(lvl: Level):
 
 
 class NativeBackend(Backend):
-    """Backend ``native``: :mod:`wbqp._core`'s hierarchy solver, kept between calls.
+    """Backend ``native``: the compiled core's hierarchy solver, kept between calls.
 
     Options (tolerances on unit-norm rows): ``rank_tol`` (1e-9, relative to the level's
     largest pivot), ``feas_tol`` (1e-10·(1 + |bound|)), ``violated_tol`` (1e-9: a level row
     violated by more than that at its optimum keeps its value), ``hard_tol`` (1e-9: hard rows
     violated beyond it are infeasible), ``max_iter_factor`` (6: active-set iterations per
     level at most 6·(variables + rows) + 20; beyond, the level fails with NoSolutionFound).
+    ``core``: which build, as for :func:`load_core` (default: the environment's ``WBQP_CORE``,
+    else ``"auto"``); ``self.module`` is the one in use.
     """
 
     name = "native"
 
-    def __init__(self, **options):
-        if _core is None:  # pragma: no cover
-            raise InvalidInput(f"the native core wbqp._core is not built in this install ({_IMPORT_ERROR}); "
-                               "reinstall with `pip install -e .` (it needs a C++ compiler)")
-        settings = _core.Settings()
+    def __init__(self, core: str | None = None, **options):
+        self.module = load_core(core)
+        settings = self.module.Settings()
         for key, value in options.items():
             if not hasattr(settings, key):
-                valid = ["rank_tol", "feas_tol", "violated_tol", "hard_tol", "max_iter_factor"]
+                valid = ["core", "rank_tol", "feas_tol", "violated_tol", "hard_tol", "max_iter_factor"]
                 raise InvalidInput(f"unknown option {key!r} for backend 'native'; valid: {valid}")
             setattr(settings, key, value)
-        self.core = _core.HierarchySolver(settings)
+        self.core = self.module.HierarchySolver(settings)
 
     def reset(self) -> None:
         """Forget the kept active sets: the next solve starts cold."""
@@ -92,9 +128,9 @@ class NativeBackend(Backend):
             raise NoSolutionFound(1, self.name, f"the native core refused the data: {exc}") from None
         code, x, info, failed, partial, message = out
         if code:
-            if code == _core.INFEASIBLE_HARD:
+            if code == self.module.INFEASIBLE_HARD:
                 raise InfeasibleHardConstraints(f"the hard rows admit no solution (native: {message})")
-            if code == _core.LEVEL_FAILED:
+            if code == self.module.LEVEL_FAILED:
                 raise NoSolutionFound(failed, self.name, message, partial=partial)
             # NON_FINITE: a numerical breakdown the core caught, at no level it can name (partial: x = 0)
             raise NoSolutionFound(1, self.name, message)

@@ -1,0 +1,230 @@
+"""Certify the native backend's answers on degenerate hierarchies, level by level (a benchmark, not a test).
+
+    python -m benchmarks.hqp_certify [--seeds 12] [--start 0] [--instances 150] [--all]
+
+``benchmarks/hqp_degenerate.py`` compares ``native`` with ``nullspace``. On these hierarchies
+that comparison proves little either way: the two backends judge numerical rank, step limits
+and violated rows each in their own way, so a lower cost of one at some level may lie outside
+the other's optimal set of the levels above. This asks a question of native's x* alone:
+
+    for each level k, is f_k(x*) the minimum of level k over the set that the levels above
+    leave, as docs/hqp.md defines it?
+
+That set is read off x*. Each level above keeps its equality residual and the values of the
+rows it violates: their span is frozen by the documented rank rule (a column-pivoted QR of the
+weighted rows in the free coordinates, |R_jj| ≤ rank_tol·|R_00| dependent, rank_tol 1e-9).
+The rows it satisfies, and the hard rows, stay inequalities. Level k's own problem is its cost,
+plus ½λ²‖Zᵀx‖² when it is damped. When it has a step limit Δ, λ is raised as the least-squares
+pass raises it: the smallest λ' ≥ λ that brings the row-space part of Zᵀx to Δ (ignoring the
+inequality rows). Each level is a convex QP in (z, s), solved by Clarabel, PIQP or proxsuite
+(``tests/hqp_problems._accurate_qp``), independently of the backends; the inequality rows are
+widened by 1e-10·(1 + |bound|), as in the slack reference.
+
+If every level k is within 1e-6·max(1, f_k*) of its minimum, x* is lexicographically optimal
+under the documented semantics. The argument is by induction: level 1's set is the hard rows',
+and a level's set is the true optimal set of the levels above when each of them is optimal.
+
+Printed per seed: the instances checked (by default those hqp_degenerate lists as worse than
+``nullspace``; ``--all``: every instance), how many were certified at every level, the levels
+above their minimum by more than 1e-6 relative (instance, level, kind, relative excess), and
+the levels whose reference QP failed (no verdict).
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+import numpy as np
+import scipy.linalg
+
+from benchmarks.hqp_degenerate import _no_worse, _scaled_violation, degenerate
+from tests.hqp_problems import _accurate_qp
+from wbqp import hqp
+
+RANK_TOL = 1e-9  # the native backend's default rank_tol
+VIOLATED_TOL = 1e-9  # and its violated_tol
+BAND = 1e-10
+
+
+def _unit(C: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(C, axis=1)
+    norms[norms == 0.0] = 1.0
+    return norms
+
+
+def _shrink(Z: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Z times the nullspace of rows·Z, by the documented rank rule."""
+    if rows.shape[0] == 0 or Z.shape[1] == 0:
+        return Z
+    Q, R, _ = scipy.linalg.qr((rows @ Z).T, pivoting=True)
+    d = np.abs(np.diag(R))
+    rank = int(np.sum(d > RANK_TOL * d[0])) if d.size and d[0] > 0 else 0
+    return Z @ Q[:, rank:]
+
+
+def _limited_damping(lvl: hqp.Level, Z: np.ndarray, x: np.ndarray) -> float:
+    """The λ of a step-limited level: the smallest λ' ≥ λ with ‖t(λ')‖ ≤ Δ, t the damped
+    least-squares point of its equality rows in the row-space part of Zᵀx."""
+    lam = lvl.damping
+    if lvl.A is None or Z.shape[1] == 0:
+        return lam
+    M = lvl.w_eq[:, None] * lvl.A @ Z
+    rhs = lvl.w_eq * (lvl.b - lvl.A @ (x - Z @ (Z.T @ x)))  # the part of x the levels above fixed
+    U, s, _ = np.linalg.svd(M, full_matrices=False)
+    keep = s > RANK_TOL * s[0] if s.size and s[0] > 0 else np.zeros(0, bool)
+    s, beta = s[keep], U[:, keep].T @ rhs
+    norm = lambda lam_: float(np.linalg.norm(s * beta / (s**2 + lam_**2)))  # noqa: E731
+    if norm(lam) <= lvl.step_limit:
+        return lam
+    lo, hi = lam, max(1.0, 2.0 * lam)
+    while norm(hi) > lvl.step_limit:
+        hi *= 10.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if norm(mid) > lvl.step_limit else (lo, mid)
+    return hi
+
+
+def _bounded_least_squares(lvl, lam, Z, x, G, lo, hi) -> float:
+    """min ½‖W(A(x + Z z) − b)‖² + ½λ²‖Zᵀx + z‖² when every row of G is ±(a unit vector): a bounded
+    least-squares problem, which scipy's trust-region reflective method solves on the rows
+    themselves (the interior-point QPs, on their normal equations, fail at row scales of 1e±8)."""
+    from scipy.optimize import lsq_linear
+
+    r = Z.shape[1]
+    lower, upper = np.full(r, -np.inf), np.full(r, np.inf)
+    for g, l, u in zip(G, lo, hi):
+        nz = np.flatnonzero(np.abs(g) > 1e-12)
+        if len(nz) != 1 or abs(abs(g[nz[0]]) - 1.0) > 1e-12:
+            return np.nan
+        j, sign = nz[0], np.sign(g[nz[0]])
+        l, u = (l, u) if sign > 0 else (-u, -l)
+        lower[j], upper[j] = max(lower[j], l), min(upper[j], u)
+    if np.any(lower > upper):
+        return np.nan
+    A = lvl.w_eq[:, None] * lvl.A @ Z
+    b = lvl.w_eq * (lvl.b - lvl.A @ x)
+    if lam > 0:
+        A, b = np.vstack([A, lam * np.eye(r)]), np.concatenate([b, -lam * (Z.T @ x)])
+    sol = lsq_linear(A, b, bounds=(lower, upper), method="trf", tol=1e-15, max_iter=10000)
+    return lvl.cost(x + Z @ sol.x)
+
+
+def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tuple[int, str, float, float]]:
+    """Per level: (level, kind, f_k(x), the minimum over the set the levels above leave at x, f_k(x)
+    itself when they leave no free coordinate, nan when its QP failed). kind: exact, damped or limited."""
+    n = x.size
+    Z = np.eye(n)
+    if hard.A is not None:
+        Z = _shrink(Z, hard.A / _unit(hard.A)[:, None])
+    ineq = []  # (C, lower, upper), unit rows
+    if hard.C is not None:
+        norms = _unit(hard.C)
+        ineq.append((hard.C / norms[:, None], hard.lower / norms, hard.upper / norms))
+    out = []
+    for k, lvl in enumerate(levels):
+        r = Z.shape[1]
+        keep = lvl.w_in > 0 if lvl.C is not None else np.zeros(0, bool)
+        m = int(keep.sum())
+        lam = _limited_damping(lvl, Z, x) if np.isfinite(lvl.step_limit) else lvl.damping
+        kind = "limited" if np.isfinite(lvl.step_limit) else ("damped" if lam > 0 else "exact")
+        best = lvl.cost(x) if r == 0 else np.nan  # no free coordinate: nothing to choose
+        if r:
+            P, q = np.zeros((r + m, r + m)), np.zeros(r + m)
+            if lvl.A is not None:
+                WAZ = lvl.w_eq[:, None] * lvl.A @ Z
+                P[:r, :r] = WAZ.T @ WAZ
+                q[:r] = -WAZ.T @ (lvl.w_eq * (lvl.b - lvl.A @ x))
+            if lam > 0:  # ½λ²‖Zᵀx + z‖²
+                P[:r, :r] += lam**2 * np.eye(r)
+                q[:r] += lam**2 * (Z.T @ x)
+            rows, lo, hi = [], [], []
+            for C, l, u in ineq:
+                rows.append(np.hstack([C @ Z, np.zeros((C.shape[0], m))]))
+                lo.append(l - BAND * (1 + np.abs(l)) - C @ x)
+                hi.append(u + BAND * (1 + np.abs(u)) - C @ x)
+            if m:  # l ≤ C x − s ≤ u, unit rows, slacks at their weights
+                C = lvl.C[keep] / _unit(lvl.C[keep])[:, None]
+                norms = _unit(lvl.C[keep])
+                P[r:, r:] = np.diag((lvl.w_in[keep] * norms) ** 2)
+                rows.append(np.hstack([C @ Z, -np.eye(m)]))
+                lo.append(lvl.lower[keep] / norms - C @ x)
+                hi.append(lvl.upper[keep] / norms - C @ x)
+            P += 1e-14 * np.eye(r + m)
+            G = np.vstack(rows) if rows else np.zeros((0, r + m))
+            lo = np.concatenate(lo) if lo else np.zeros(0)
+            hi = np.concatenate(hi) if hi else np.zeros(0)
+            up, dn = np.isfinite(hi), np.isfinite(lo)
+            try:
+                z = _accurate_qp(P, q, np.vstack([G[up], -G[dn]]), np.concatenate([hi[up], -lo[dn]]))
+                best = lvl.cost(x + Z @ z[:r])
+            except RuntimeError:
+                if m == 0 and lvl.A is not None:  # bounds only? then bounded least squares, on the rows themselves
+                    best = _bounded_least_squares(lvl, lam, Z, x, G[:, :r], lo, hi)
+        out.append((k + 1, kind, lvl.cost(x), best))
+        # the level's optimal set, read off x: its residual and its violated rows keep their values
+        frozen = []
+        if lvl.A is not None and np.any(lvl.w_eq > 0):
+            frozen.append((lvl.w_eq[:, None] * lvl.A)[lvl.w_eq > 0])
+        if m:
+            C, lower, upper = lvl.C[keep], lvl.lower[keep], lvl.upper[keep]
+            norms, g = _unit(C), C @ x
+            tol = VIOLATED_TOL * (1 + np.abs(g))
+            violated = (g < lower - tol) | (g > upper + tol)
+            if violated.any():
+                frozen.append(C[violated] / norms[violated, None])
+            held = ~violated
+            if held.any():
+                ineq.append((C[held] / norms[held, None], lower[held] / norms[held], upper[held] / norms[held]))
+        if frozen:
+            Z = _shrink(Z, np.vstack(frozen))
+    return out
+
+
+def run(count: int, seed: int, every: bool) -> dict:
+    rng = np.random.default_rng(seed)
+    solver = hqp.Solver("native")  # warm-started from instance to instance, as in hqp_degenerate
+    checked, certified, above, no_verdict = 0, 0, [], []
+    for i in range(count):
+        levels, hard = degenerate(rng)
+        try:
+            sol = solver.solve(levels, hard)
+        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+            continue
+        if not every:
+            try:
+                other = hqp.Solver("nullspace").solve(levels, hard)
+            except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+                continue
+            if _no_worse(sol.costs, other.costs) or _scaled_violation(hard, other.x) > 1e-9:
+                continue
+        checked += 1
+        ok = True
+        for level, kind, f, best in certify(levels, hard, sol.x):
+            if np.isnan(best):
+                no_verdict.append((i, level, kind))
+                continue
+            excess = (f - best) / max(1.0, abs(best))
+            if excess > 1e-6:
+                above.append((i, level, kind, float(f"{excess:.2e}")))
+                ok = False
+        certified += ok
+    return {"seed": seed, "checked": checked, "no_level_above_its_minimum": certified,
+            "above_minimum": above, "no_verdict": no_verdict}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, default=12)
+    parser.add_argument("--start", type=int, default=0, help="the first seed")
+    parser.add_argument("--instances", type=int, default=150)
+    parser.add_argument("--all", action="store_true", help="every instance, not only those worse than nullspace")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    for seed in range(args.start, args.start + args.seeds):
+        print(run(args.instances, seed, args.all), flush=True)
+
+
+if __name__ == "__main__":
+    main()
