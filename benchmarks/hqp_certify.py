@@ -127,6 +127,10 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
         r = Z.shape[1]
         keep = lvl.w_in > 0 if lvl.C is not None else np.zeros(0, bool)
         m = int(keep.sum())
+        if m:  # the level's own inequality rows, at unit norm
+            own_norms = _unit(lvl.C[keep])
+            own_C = lvl.C[keep] / own_norms[:, None]
+            own_lower, own_upper = lvl.lower[keep] / own_norms, lvl.upper[keep] / own_norms
         lam = _limited_damping(lvl, Z, x) if np.isfinite(lvl.step_limit) else lvl.damping
         kind = "limited" if np.isfinite(lvl.step_limit) else ("damped" if lam > 0 else "exact")
         best = lvl.cost(x) if r == 0 else np.nan  # no free coordinate: nothing to choose
@@ -145,12 +149,10 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
                 lo.append(l - BAND * (1 + np.abs(l)) - C @ x)
                 hi.append(u + BAND * (1 + np.abs(u)) - C @ x)
             if m:  # l ≤ C x − s ≤ u, unit rows, slacks at their weights
-                C = lvl.C[keep] / _unit(lvl.C[keep])[:, None]
-                norms = _unit(lvl.C[keep])
-                P[r:, r:] = np.diag((lvl.w_in[keep] * norms) ** 2)
-                rows.append(np.hstack([C @ Z, -np.eye(m)]))
-                lo.append(lvl.lower[keep] / norms - C @ x)
-                hi.append(lvl.upper[keep] / norms - C @ x)
+                P[r:, r:] = np.diag((lvl.w_in[keep] * own_norms) ** 2)
+                rows.append(np.hstack([own_C @ Z, -np.eye(m)]))
+                lo.append(own_lower - own_C @ x)
+                hi.append(own_upper - own_C @ x)
             P += 1e-14 * np.eye(r + m)
             G = np.vstack(rows) if rows else np.zeros((0, r + m))
             lo = np.concatenate(lo) if lo else np.zeros(0)
@@ -168,15 +170,14 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
         if lvl.A is not None and np.any(lvl.w_eq > 0):
             frozen.append((lvl.w_eq[:, None] * lvl.A)[lvl.w_eq > 0])
         if m:
-            C, lower, upper = lvl.C[keep], lvl.lower[keep], lvl.upper[keep]
-            norms, g = _unit(C), C @ x
+            g = lvl.C[keep] @ x
             tol = VIOLATED_TOL * (1 + np.abs(g))
-            violated = (g < lower - tol) | (g > upper + tol)
+            violated = (g < lvl.lower[keep] - tol) | (g > lvl.upper[keep] + tol)
             if violated.any():
-                frozen.append(C[violated] / norms[violated, None])
+                frozen.append(own_C[violated])
             held = ~violated
             if held.any():
-                ineq.append((C[held] / norms[held, None], lower[held] / norms[held], upper[held] / norms[held]))
+                ineq.append((own_C[held], own_lower[held], own_upper[held]))
         if frozen:
             Z = _shrink(Z, np.vstack(frozen))
     return out

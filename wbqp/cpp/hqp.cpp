@@ -1172,40 +1172,37 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       for (Index i = 0; i < nvar; ++i) t += std::abs(wqr_.Q(i, j)) * tmp_[i];
       tmp2_[j] = std::max(gfloor, noise * t / std::abs(wqr_.R(j, j)));  // the sign threshold of ν_j
     }
-    Index worst = -1;
-    double worst_val = 0.0;
+    // A row the warm start put in W and no step of this problem has reached is held by the last
+    // problem's answer, not by this one's: when no multiplier is wrong beyond its round-off, such
+    // a row with a wrong sign below it (rows of norm 1e8 make that bound large) leaves, once. A
+    // cold start would not have had it; kept, a damped level of the degenerate benchmark stopped
+    // 1.5e-5 above its optimum (seed 1 #7, warm-started from #6).
+    Index worst = -1, stale = -1;
+    double worst_val = 0.0, stale_val = 0.0;
     const bool bland = degenerate > 2 * (nvar + 1);
     for (Index j = 0; j < kw; ++j) {
       const int side = work_[j].side;
       const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
-      if (!(wrong > tmp2_[j])) continue;
+      if (!(wrong > 0.0)) continue;
       if (std::find(pinned_.begin(), pinned_.end(), work_[j].row) != pinned_.end()) continue;
-      if (bland ? (worst < 0 || work_[j].row < work_[worst].row) : wrong > worst_val) {
-        worst_val = wrong;
-        worst = j;
-      }
-    }
-    if (worst < 0) {
-      // A row the warm start put in W and no step of this problem has reached is held by the
-      // last problem's answer, not by this one's: with a multiplier of the wrong sign below the
-      // round-off (rows of norm 1e8 make that bound large) it leaves, once. A cold start would not
-      // have had it; kept, a damped level of the degenerate benchmark stopped 1.5e-5 above its
-      // optimum (seed 1 #7, warm-started from #6).
-      for (Index j = 0; j < kw; ++j) {
-        const int side = work_[j].side;
-        const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
-        if (!unproven_[work_[j].row] || !(wrong > 0.0)) continue;
-        if (std::find(pinned_.begin(), pinned_.end(), work_[j].row) != pinned_.end()) continue;
-        if (worst < 0 || wrong > worst_val) {
+      if (wrong > tmp2_[j]) {
+        if (bland ? (worst < 0 || work_[j].row < work_[worst].row) : wrong > worst_val) {
           worst_val = wrong;
           worst = j;
         }
+      } else if (unproven_[work_[j].row] && wrong > stale_val) {
+        stale_val = wrong;
+        stale = j;
       }
-      if (worst < 0) {
-        converged = true;
-        break;
-      }
+    }
+    if (worst < 0 && stale >= 0) {
+      worst = stale;
+      worst_val = stale_val;
       unproven_[work_[worst].row] = 0;
+    }
+    if (worst < 0) {
+      converged = true;
+      break;
     }
     TRACE("  drop row %d nu %.3e (threshold %.3e)\n", cand_[work_[worst].row], worst_val, tmp2_[worst]);
     in_w_[work_[worst].row] = 0;

@@ -17,9 +17,9 @@ step limits per level, the minimum-norm x of the last optimal set. The method, i
 * inequality rows are normalised to unit norm, so the tolerances scale with the rows.
 
 Deterministic: the same input gives bitwise the same x; no path is chosen by time (the one
-choice made at import, of the AVX2 build or the baseline one, depends on the CPU: see
-:func:`load_core`). The
-workspace is allocated on the first call and when sizes grow, never in a steady state.
+choice, made when the backend is built, of the AVX2 build or the baseline one depends on the
+CPU: see :func:`load_core`). The workspace is allocated on the first call and when sizes
+grow, never in a steady state.
 Non-finite input is refused in Python (:class:`wbqp.hqp.Level`) before it reaches C++.
 """
 
