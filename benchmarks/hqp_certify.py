@@ -1,6 +1,6 @@
 """Certify the native backend's answers on degenerate hierarchies, level by level (a benchmark, not a test).
 
-    python -m benchmarks.hqp_certify [--seeds 12] [--start 0] [--instances 150] [--all]
+    python -m benchmarks.hqp_certify [--seeds 12] [--start 0] [--instances 150] [--all] [--against nullspace,...]
 
 ``benchmarks/hqp_degenerate.py`` compares ``native`` with ``nullspace``. On these hierarchies
 that comparison proves little either way: the two backends judge numerical rank, step limits
@@ -11,8 +11,11 @@ the other's optimal set of the levels above. This asks a question of native's x*
     leave, as docs/hqp.md defines it?
 
 That set is read off x*. Each level above keeps its equality residual and the values of the
-rows it violates: their span is frozen by the documented rank rule (a column-pivoted QR of the
-weighted rows in the free coordinates, |R_jj| ≤ rank_tol·|R_00| dependent, rank_tol 1e-9).
+rows it violates: their span is frozen by the documented rank rule (the rows in the units of
+the level's cost, in the free coordinates, taken while the part of the next one outside the
+span so far exceeds rank_tol = 1e-9 times the first; on an undamped level without a step limit
+whose rows below that lower its least-squares cost by more than 1e-6·max(1, f), on while a row
+keeps more than rank_tol of its own norm).
 The rows it satisfies, and the hard rows, stay inequalities. Level k's own problem is its cost,
 plus ½λ²‖Zᵀx‖² when it is damped. When it has a step limit Δ, λ is raised as the least-squares
 pass raises it: the smallest λ' ≥ λ that brings the row-space part of Zᵀx to Δ (ignoring the
@@ -25,9 +28,9 @@ under the documented semantics. The argument is by induction: level 1's set is t
 and a level's set is the true optimal set of the levels above when each of them is optimal.
 
 Printed per seed: the instances checked (by default those hqp_degenerate lists as worse than
-``nullspace``; ``--all``: every instance), how many were certified at every level, the levels
-above their minimum by more than 1e-6 relative (instance, level, kind, relative excess), and
-the levels whose reference QP failed (no verdict).
+``nullspace``, or than any backend of ``--against``; ``--all``: every instance), how many were
+certified at every level, the levels above their minimum by more than 1e-6 relative
+(instance, level, kind, relative excess), and the levels whose reference QP failed (no verdict).
 """
 
 from __future__ import annotations
@@ -53,14 +56,64 @@ def _unit(C: np.ndarray) -> np.ndarray:
     return norms
 
 
-def _shrink(Z: np.ndarray, rows: np.ndarray) -> np.ndarray:
+def _independent(rows: np.ndarray, graded: bool) -> np.ndarray:
+    """An orthonormal basis (k, r) of the span of the rows the documented rank rule takes: the row
+    with the largest part left outside the span so far, while that part exceeds rank_tol times
+    the first one; with ``graded``, then on while some row keeps more than rank_tol of its own
+    norm. Gram–Schmidt, twice, here; a Householder QR in the core."""
+    own = np.linalg.norm(rows, axis=1)
+    left = rows.astype(float).copy()
+    basis: list[np.ndarray] = []
+    first, past = None, False
+    while len(basis) < rows.shape[1]:
+        norms = np.linalg.norm(left, axis=1)
+        p = int(np.argmax(norms)) if norms.size else 0
+        if first is None:
+            first = norms[p] if norms.size else 0.0
+        if not past and norms.size and norms[p] > RANK_TOL * first and norms[p] > 0.0:
+            pass
+        elif graded:
+            past = True
+            eligible = norms > RANK_TOL * own
+            if not eligible.any():
+                break
+            p = int(np.flatnonzero(eligible)[np.argmax(norms[eligible])])
+        else:
+            break
+        q = left[p] / norms[p]
+        for b in basis:
+            q -= (q @ b) * b
+        q /= np.linalg.norm(q)
+        basis.append(q)
+        for _ in range(2):
+            left -= np.outer(left @ q, q)
+    return np.array(basis).reshape(len(basis), rows.shape[1])
+
+
+def _shrink(Z: np.ndarray, rows: np.ndarray, graded: bool = False) -> np.ndarray:
     """Z times the nullspace of rows·Z, by the documented rank rule."""
     if rows.shape[0] == 0 or Z.shape[1] == 0:
         return Z
-    Q, R, _ = scipy.linalg.qr((rows @ Z).T, pivoting=True)
-    d = np.abs(np.diag(R))
-    rank = int(np.sum(d > RANK_TOL * d[0])) if d.size and d[0] > 0 else 0
-    return Z @ Q[:, rank:]
+    B = _independent(rows @ Z, graded)
+    if B.shape[0] == 0:
+        return Z
+    Q, _ = np.linalg.qr(B.T, mode="complete")
+    return Z @ Q[:, B.shape[0]:]
+
+
+def _graded(lvl: hqp.Level, Z: np.ndarray, x: np.ndarray) -> bool:
+    """Whether an undamped level without a step limit takes the rows below its largest pivot: when
+    they lower its least-squares cost (at x's part outside Z) by more than 1e-6·max(1, f)."""
+    if lvl.A is None or lvl.damping > 0 or np.isfinite(lvl.step_limit) or Z.shape[1] == 0:
+        return False
+    M = lvl.w_eq[:, None] * lvl.A @ Z
+    c = lvl.w_eq * (lvl.b - lvl.A @ (x - Z @ (Z.T @ x)))
+    B0, B1 = _independent(M, False), _independent(M, True)
+    if B1.shape[0] == B0.shape[0]:
+        return False
+    cost = lambda B: 0.5 * float(np.sum((M @ B.T @ np.linalg.lstsq(M @ B.T, c, rcond=None)[0] - c) ** 2))  # noqa: E731
+    f0, f1 = cost(B0), cost(B1)
+    return f0 - f1 > 1e-6 * max(1.0, f1)
 
 
 def _limited_damping(lvl: hqp.Level, Z: np.ndarray, x: np.ndarray) -> float:
@@ -132,6 +185,7 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
             own_C = lvl.C[keep] / own_norms[:, None]
             own_lower, own_upper = lvl.lower[keep] / own_norms, lvl.upper[keep] / own_norms
         lam = _limited_damping(lvl, Z, x) if np.isfinite(lvl.step_limit) else lvl.damping
+        graded = _graded(lvl, Z, x)
         kind = "limited" if np.isfinite(lvl.step_limit) else ("damped" if lam > 0 else "exact")
         best = lvl.cost(x) if r == 0 else np.nan  # no free coordinate: nothing to choose
         if r:
@@ -174,16 +228,29 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
             tol = VIOLATED_TOL * (1 + np.abs(g))
             violated = (g < lvl.lower[keep] - tol) | (g > lvl.upper[keep] + tol)
             if violated.any():
-                frozen.append(own_C[violated])
+                frozen.append(own_C[violated] * (lvl.w_in[keep][violated] * own_norms[violated])[:, None])  # cost units
             held = ~violated
             if held.any():
                 ineq.append((own_C[held], own_lower[held], own_upper[held]))
         if frozen:
-            Z = _shrink(Z, np.vstack(frozen))
+            Z = _shrink(Z, np.vstack(frozen), graded)
     return out
 
 
-def run(count: int, seed: int, every: bool) -> dict:
+def _beaten(levels, hard, costs, against) -> bool:
+    """Whether some backend of ``against`` finds a point that keeps the scaled hard rows and is
+    lexicographically better than ``costs`` by more than 1e-6 (as hqp_degenerate counts)."""
+    for name in against:
+        try:
+            other = hqp.Solver(name).solve(levels, hard)
+        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+            continue
+        if not _no_worse(costs, other.costs) and _scaled_violation(hard, other.x) <= 1e-9:
+            return True
+    return False
+
+
+def run(count: int, seed: int, every: bool, against: tuple[str, ...] = ("nullspace",)) -> dict:
     rng = np.random.default_rng(seed)
     solver = hqp.Solver("native")  # warm-started from instance to instance, as in hqp_degenerate
     checked, certified, above, no_verdict = 0, 0, [], []
@@ -193,13 +260,8 @@ def run(count: int, seed: int, every: bool) -> dict:
             sol = solver.solve(levels, hard)
         except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
             continue
-        if not every:
-            try:
-                other = hqp.Solver("nullspace").solve(levels, hard)
-            except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
-                continue
-            if _no_worse(sol.costs, other.costs) or _scaled_violation(hard, other.x) > 1e-9:
-                continue
+        if not every and not _beaten(levels, hard, sol.costs, against):
+            continue
         checked += 1
         ok = True
         for level, kind, f, best in certify(levels, hard, sol.x):
@@ -220,11 +282,17 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=12)
     parser.add_argument("--start", type=int, default=0, help="the first seed")
     parser.add_argument("--instances", type=int, default=150)
-    parser.add_argument("--all", action="store_true", help="every instance, not only those worse than nullspace")
+    parser.add_argument("--all", action="store_true", help="every instance, not only those a reference beats")
+    parser.add_argument("--against", default="nullspace",
+                        help="comma-separated reference backends whose better points select the instances checked")
     args = parser.parse_args()
+    against = tuple(b.strip() for b in args.against.split(",") if b.strip())
+    unknown = [b for b in against if b not in hqp.backends()]
+    if unknown:
+        parser.error(f"unknown backend(s) {unknown}; valid: {sorted(hqp.backends())}")
     warnings.simplefilter("ignore")
     for seed in range(args.start, args.start + args.seeds):
-        print(run(args.instances, seed, args.all), flush=True)
+        print(run(args.instances, seed, args.all, against), flush=True)
 
 
 if __name__ == "__main__":

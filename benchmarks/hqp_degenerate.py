@@ -1,13 +1,15 @@
 """The native backend on degenerate hierarchies (a benchmark, not yet a test: issue #9's fuzz kinds).
 
-    python -m benchmarks.hqp_degenerate [--seeds 4] [--instances 150]
+    python -m benchmarks.hqp_degenerate [--seeds 4] [--start 0] [--instances 150] [--against nullspace,...]
 
 Rank-deficient and duplicated rows, row scales from 1e-8 to 1e8, nearly contradictory hard
-rows, damping and step limits. Prints, per run, the solves that failed (NoSolutionFound or
-InfeasibleHardConstraints: every instance is feasible), those lexicographically worse than
-``nullspace`` where nullspace's point keeps the hard rows (scaled by their norms, within 1e-9),
-how many more only lose to a nullspace point outside them, the worst hard-row violation (scaled by the row norms) and the active-set
-iterations (median, max).
+rows, damping and step limits. Prints, per seed, the solves that failed (NoSolutionFound or
+InfeasibleHardConstraints: every instance is feasible), those lexicographically worse than each
+reference backend of ``--against`` (``nullspace`` by default) where its point keeps the hard
+rows (scaled by their norms, within 1e-9), how many more only lose to a point of it outside
+them, the worst hard-row violation (scaled by the row norms) and the active-set iterations
+(median, max). With several references also the instances worse than any of them, and how
+many of those by more than 1e-3, 1e-1 and 1 relative (at the first level that differs).
 
 Each instance is feasible by construction. The native answer is checked against the Python
 cascade (``nullspace``, where it answers; the independent reference's QPs do not converge on
@@ -74,10 +76,24 @@ def _scaled_violation(hard, x) -> float:
     return float(np.max(hard.violation(x) / np.linalg.norm(hard.C, axis=1)))
 
 
-def run(count: int, seed: int) -> dict:
+def _excess(costs, other, rtol=1e-6) -> float:
+    """How far costs is above other, relative, at the first level where they differ beyond rtol
+    (0 when costs is not lexicographically worse)."""
+    for f, g in zip(costs, other):
+        if f > g + rtol * max(1.0, g):
+            return (f - g) / max(1.0, g)
+        if f < g - rtol * max(1.0, g):
+            return 0.0
+    return 0.0
+
+
+def run(count: int, seed: int, against: tuple[str, ...] = ("nullspace",)) -> dict:
     rng = np.random.default_rng(seed)
     solver = hqp.Solver("native")
-    failed, worse, other_outside, viol, iterations = [], [], [], 0.0, []
+    failed, viol, iterations = [], 0.0, []
+    worse = {b: [] for b in against}
+    other_outside = {b: 0 for b in against}
+    excess = {}  # instance: the largest excess over the references that keep the hard rows
     for i in range(count):
         levels, hard = degenerate(rng)
         try:
@@ -87,27 +103,48 @@ def run(count: int, seed: int) -> dict:
             continue
         iterations.append(sol.info["iterations"])
         viol = max(viol, _scaled_violation(hard, sol.x))
-        try:
-            other = hqp.Solver("nullspace").solve(levels, hard)
-        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
-            continue
-        # nullspace's tolerance on the hard rows is absolute: on a row scaled by 1e-8 its point
-        # may lie far outside in x, and a lower cost there proves nothing
-        if not _no_worse(sol.costs, other.costs):
-            (worse if _scaled_violation(hard, other.x) <= 1e-9 else other_outside).append(i)
+        for name in against:
+            try:
+                other = hqp.Solver(name).solve(levels, hard)
+            except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+                continue
+            # the Python backends' tolerance on the hard rows is absolute: on a row scaled by 1e-8
+            # their point may lie far outside in x, and a lower cost there proves nothing
+            if _no_worse(sol.costs, other.costs):
+                continue
+            if _scaled_violation(hard, other.x) <= 1e-9:
+                worse[name].append(i)
+                excess[i] = max(excess.get(i, 0.0), _excess(sol.costs, other.costs))
+            else:
+                other_outside[name] += 1
     it = np.asarray(iterations)
-    return {"seed": seed, "instances": count, "failed": failed, "worse_than_nullspace": worse,
-            "nullspace_lower_but_outside_the_hard_rows": len(other_outside),
-            "worst_scaled_hard_violation": viol, "iterations_median": float(np.median(it)), "iterations_max": int(it.max())}
+    e = np.asarray(list(excess.values()))
+    out = {"seed": seed, "instances": count, "failed": failed}
+    for name in against:
+        out[f"worse_than_{name}"] = worse[name]
+        out[f"{name}_lower_but_outside_the_hard_rows"] = other_outside[name]
+    if len(against) > 1:
+        out["worse_than_any"] = sorted(excess)
+        out["worse_than_any_by"] = {f">{t:g}": int(np.sum(e > t)) for t in (1e-3, 1e-1, 1.0)}
+    out.update({"worst_scaled_hard_violation": viol, "iterations_median": float(np.median(it)),
+                "iterations_max": int(it.max())})
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--start", type=int, default=0, help="the first seed")
     parser.add_argument("--instances", type=int, default=150)
+    parser.add_argument("--against", default="nullspace",
+                        help="comma-separated reference backends (e.g. nullspace,cascade-daqp,cascade-quadprog,cascade-clarabel)")
     args = parser.parse_args()
-    for seed in range(args.seeds):
-        print(run(args.instances, seed), flush=True)
+    against = tuple(b.strip() for b in args.against.split(",") if b.strip())
+    unknown = [b for b in against if b not in hqp.backends()]
+    if unknown:
+        parser.error(f"unknown backend(s) {unknown}; valid: {sorted(hqp.backends())}")
+    for seed in range(args.start, args.start + args.seeds):
+        print(run(args.instances, seed, against), flush=True)
 
 
 if __name__ == "__main__":

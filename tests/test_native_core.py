@@ -226,3 +226,87 @@ def test_a_warm_start_keeps_no_row_this_problem_does_not_hold():
     assert lexicographic_ok(warm.costs[:1], cold.costs[:1], 1e-6), (warm.costs, cold.costs)
     assert warm.hard_violation <= 1e-9
 
+
+
+def _no_worse(costs, ref_costs, rtol=1e-6):
+    """costs is not lexicographically worse than ref_costs: at the first level where they differ by
+    more than rtol·max(1, f*), costs is the lower."""
+    for c, r in zip(costs, ref_costs):
+        if abs(c - r) > rtol * max(1.0, r):
+            return c < r
+    return True
+
+
+def _box(hard):
+    """Per-coordinate bounds of hard rows that each bound one coordinate."""
+    n = hard.C.shape[1]
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    for row, a, b in zip(hard.C, hard.lower, hard.upper):
+        (j,) = np.flatnonzero(row)
+        s = row[j]
+        l, u = (a / s, b / s) if s > 0 else (b / s, a / s)
+        lo[j], hi[j] = max(lo[j], l), min(hi[j], u)
+    return lo, hi
+
+
+def test_a_graded_level_takes_the_rows_below_its_largest_pivot():
+    """Held out: seed 9 #107. Level 1 is undamped, with row norms from 5e-8 to 5e8 and singular
+    values down to 0.128, the direction that carries 15 of the 83.12 that every Python backend
+    returns: their normal equations, and native's rank rule relative to the largest pivot, take
+    it as dependent. Judged row by row (each against its own norm) it is not, and taking it lowers
+    the level's cost by far more than 1e-6 of it, so native takes it. The reference is scipy's
+    bounded least squares on the rows themselves."""
+    from scipy.optimize import lsq_linear
+
+    levels, hard = _stored("9_107")
+    sol = hqp.solve(levels, hard, backend="native")
+    l1 = levels[0]
+    lo, hi = _box(hard)
+    ref = lsq_linear(l1.w_eq[:, None] * l1.A, l1.w_eq * l1.b, bounds=(lo, hi), method="trf", tol=1e-15, max_iter=10000)
+    assert np.max(hard.violation(ref.x)) <= 1e-9
+    assert sol.costs[0] <= l1.cost(ref.x) * (1 + 1e-6), (sol.costs[0], l1.cost(ref.x))
+    assert sol.costs[0] < 0.9 * hqp.solve(levels, hard, backend="nullspace").costs[0]
+    assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9
+
+
+@pytest.mark.parametrize("tag", ["0_34", "8_57", "8_89"])
+def test_rows_below_the_largest_pivot_freeze_by_their_cost(tag):
+    """Held out, each once far from the Python cascades:
+    * seed 0 #34: level 1 damped, rows of norm 2e-7 to 1.7e9. Its active set's steps judged the
+      damping's rows (norm 1) dependent next to the largest pivot and stopped at 64.02 against
+      0.1504; the steps of such a level now go row by row, with its residuals summed in long double;
+    * seed 8 #57: a posture's QR of M read level 2's rank as 8 where its rows read 7, filled every
+      free coordinate for 2.5e-7 of level 2, and left level 3 at 175.4 against 145.0;
+    * seed 8 #89: the violated rows of level 1 (norms 5e-5 to 3e-2 beside equality rows of 1e6)
+      were frozen at unit norm; in the units of the level's cost they are below its rank rule,
+      and freezing them left level 2 at 5.4e11 against 3.9e10."""
+    levels, hard = _stored(tag)
+    sol = hqp.solve(levels, hard, backend="native")
+    checked = 0
+    for other in ("nullspace", "cascade-daqp", "cascade-quadprog"):
+        try:
+            ref = hqp.solve(levels, hard, backend=other)
+        except hqp.NoSolutionFound:  # daqp and quadprog each refuse one of these
+            continue
+        checked += 1
+        assert _no_worse(sol.costs, ref.costs), (other, sol.costs, ref.costs)
+    assert checked >= 2
+    assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9
+
+
+@pytest.mark.parametrize("tag", ["8_104", "5_137"])
+def test_a_damped_level_takes_its_least_squares_point_only_where_its_minimiser_keeps_the_rows(tag):
+    """Held out: a step-limited level (seed 8 #104, level 3; seed 5 #137, level 4) minimises
+    ½λ²‖Zᵀx‖² over every free coordinate, so its minimiser also puts the part of Zᵀx outside its
+    row space at zero. The least-squares point leaves that part where it was, and was taken as
+    the optimum because it kept the rows; at the minimiser a bound binds, and the QP there is
+    lower: 11.1127 against 11.1061 (5.9e-4), and 3.2115e15 against 3.2080e15 (1.1e-3), the
+    values nullspace and the certification agree on."""
+    from benchmarks.hqp_certify import certify
+
+    levels, hard = _stored(tag)
+    sol = hqp.solve(levels, hard, backend="native")
+    ref = hqp.solve(levels, hard, backend="nullspace")
+    assert _no_worse(sol.costs, ref.costs), (sol.costs, ref.costs)
+    for level, kind, f, best in certify(levels, hard, sol.x):
+        assert np.isnan(best) or f <= best + 1e-6 * max(1.0, abs(best)), (level, kind, f, best)

@@ -19,6 +19,12 @@ namespace wbqp {
 
 namespace {
 constexpr double kSqrtEps = 1.4901161193847656e-08;
+constexpr double kEps = 2.220446049250313e-16;
+constexpr double kGradedGain = 1e-6;  // see graded_pays
+// A level whose row norms (in cost units) span more than this is solved with the careful
+// kernels: ranks by the rows first, residuals summed in long double, steps row by row
+constexpr double kGradedSpan = 1e4;
+constexpr double kEpsLong = 1.0842021724855044e-19;  // x86's 80-bit long double
 
 inline bool holds(double gx, double lo, double hi, double tol) {
   return gx >= lo - tol * (1.0 + std::abs(lo)) && gx <= hi + tol * (1.0 + std::abs(hi));
@@ -67,11 +73,13 @@ void PivotedQR::reserve(Index max_rows, Index max_cols) {
   grow(tau, max_cols);
   grow(norms, max_cols);
   grow(norms0, max_cols);
+  grow(own, max_cols);
   grow(work, std::max(max_rows, max_cols) + 1);
   if (perm.size() < max_cols) perm.resize(max_cols);
 }
 
-void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot, const Index* block_ends) {
+void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot, const Index* block_ends,
+                        bool graded) {
   rows = m.rows();
   cols = m.cols();
   a.topLeftCorner(rows, cols) = m;
@@ -79,10 +87,11 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
   const Index kmax = std::min(rows, cols);
   for (Index j = 0; j < cols; ++j) {
     perm[j] = j;
-    norms[j] = norms0[j] = A.col(j).norm();
+    norms[j] = norms0[j] = own[j] = A.col(j).norm();
   }
-  rank = 0;
+  rank = rank0 = 0;
   double r00 = 0.0;
+  bool past0 = false;
   Index block_start = 0, block_end = block_ends ? *block_ends : cols;
   for (Index j = 0; j < kmax; ++j) {
     while (block_ends && j == block_end) {  // the next block: its own pivots and its own largest one
@@ -94,14 +103,32 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
       for (Index c = j + 1; c < block_end; ++c)
         if (norms[c] > norms[p]) p = c;
     }
-    const double cn = A.col(p).tail(rows - j).norm();
+    double cn = A.col(p).tail(rows - j).norm();
     if (j == block_start) r00 = cn;
-    if (!(cn > rank_tol * r00) || cn == 0.0) break;
+    if (past0 || !(cn > rank_tol * r00) || cn == 0.0) {
+      if (!graded) break;
+      past0 = true;
+      // past the largest pivot's rule: the largest column still above rank_tol of its own norm
+      // (the first columns that pass are those the rule above would take, so rank0 is its rank)
+      for (;;) {
+        p = -1;
+        for (Index c = j; c < block_end; ++c)
+          if (norms[c] > rank_tol * own[c] && (p < 0 || norms[c] > norms[p])) p = c;
+        if (p < 0) break;
+        cn = A.col(p).tail(rows - j).norm();
+        if (cn > rank_tol * own[p]) break;
+        norms[p] = 0.0;  // its downdated norm was stale: dependent after all
+      }
+      if (p < 0) break;
+    } else {
+      rank0 = j + 1;
+    }
     if (p != j) {
       A.col(j).swap(A.col(p));
       std::swap(perm[j], perm[p]);
       std::swap(norms[j], norms[p]);
       std::swap(norms0[j], norms0[p]);
+      std::swap(own[j], own[p]);
     }
     double beta;
     A.col(j).tail(rows - j).makeHouseholderInPlace(tau[j], beta);
@@ -125,13 +152,14 @@ void PivotedQR::compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bo
   }
 }
 
-void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends) {
+void PivotedQR::compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends,
+                                  bool graded) {
   // the transpose copied first, so that compute() sees a plain block
   grow(a, m.cols(), m.rows());
   rows = m.cols();
   cols = m.rows();
   a.topLeftCorner(rows, cols) = m.transpose();
-  compute(a.topLeftCorner(rows, cols), rank_tol, true, block_ends);
+  compute(a.topLeftCorner(rows, cols), rank_tol, true, block_ends, graded);
 }
 
 void PivotedQR::apply_qt(Eigen::Ref<MatrixXd> v) const {
@@ -162,8 +190,8 @@ void LeastSquares::reserve(Index max_rows, Index max_cols) {
   grow(w, big);
 }
 
-void LeastSquares::factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends) {
-  qr.compute_transpose(B, rank_tol, block_ends);
+void LeastSquares::factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends, bool graded) {
+  qr.compute_transpose(B, rank_tol, block_ends, graded);
 }
 
 void LeastSquares::solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out) {
@@ -225,9 +253,9 @@ void LeastSquares::expand(const Eigen::Ref<const VectorXd>& uk, Eigen::Ref<Vecto
 }
 
 void LeastSquares::min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Ref<const VectorXd>& c,
-                            double rank_tol, Eigen::Ref<VectorXd> z) {
+                            double rank_tol, Eigen::Ref<VectorXd> z, bool graded) {
   const Index m = B.rows(), n = B.cols();
-  if (m >= n) {
+  if (m >= n && !graded) {
     qr2.compute(B, rank_tol, true);
     if (qr2.rank == n) {  // z = P R⁻¹ (Qᵀc)[:n]
       tmp.head(m) = c;
@@ -237,7 +265,7 @@ void LeastSquares::min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Re
       return;
     }
   }
-  factor(B, rank_tol);
+  factor(B, rank_tol, nullptr, graded);
   z.setZero();
   if (qr.rank == 0) return;
   solve_row_space(c, u.head(qr.rank));
@@ -329,6 +357,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(bh_, cap_hard_eq_ + 1);
   grow(ah_norm_, cap_hard_eq_ + 1);
   grow(x0_, N);
+  grow(xfull_, N);
   grow(xtry_, N);
   grow(zx_, std::max(N, nc));
   grow(Z_, N, N);
@@ -363,6 +392,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   work_.reserve(R + 1);
   wqr_.reserve(R, nk);
   grow(res_, nk);
+  if (acc_.size() < static_cast<size_t>(nk)) acc_.resize(nk);
   grow(v_, std::max(nk, R));
   eq_ls_.reserve(std::max(nk, R), R);
   level_row0_.reserve(levels.size() + 1);
@@ -372,6 +402,7 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   level_eqn_.reserve(levels.size() + 1);
   damping_.reserve(levels.size() + 1);
   step_limit_.reserve(levels.size() + 1);
+  careful_.reserve(levels.size() + 1);
   lookup_.reserve(cap_rows_ + 1);
   own_.reserve(cap_rows_ + 1);
   grow(gx_, cap_rows_ + 1);
@@ -431,6 +462,7 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
   level_eqn_.clear();
   damping_.clear();
   step_limit_.clear();
+  careful_.clear();
   Index eq = 0;
   for (size_t k = 0; k < levels.size(); ++k) {
     const LevelView& l = levels[k];
@@ -439,13 +471,21 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
     add_rows(l.C, l.lower, l.upper, l.m_in, l.weights ? l.weights + l.m_eq : nullptr, static_cast<int>(k));
     level_eq0_.push_back(eq);
     level_eqn_.push_back(l.m_eq);
+    // the span of the level's row norms in cost units (its damping counts as rows of norm λ)
+    double lo = l.damping > 0.0 ? l.damping : kInf, hi = l.damping;
     for (Index i = 0; i < l.m_eq; ++i, ++eq) {
       const double w = l.weights ? l.weights[i] : 1.0;
-      Aeq_.row(eq).head(n) = w * Eigen::Map<const VectorXd>(l.A + i * n, n).transpose();
+      Eigen::Map<const VectorXd> a(l.A + i * n, n);
+      Aeq_.row(eq).head(n) = w * a.transpose();
       beq_[eq] = w * l.b[i];
+      const double nrm = std::abs(w) * a.norm();
+      if (nrm > 0.0) lo = std::min(lo, nrm), hi = std::max(hi, nrm);
     }
     damping_.push_back(l.damping);
     step_limit_.push_back(l.step_limit);
+    for (Index i = level_row0_.back(); i < n_rows_; ++i)
+      if (rows_[i].weight > 0.0) lo = std::min(lo, rows_[i].weight), hi = std::max(hi, rows_[i].weight);
+    careful_.push_back(hi > kGradedSpan * lo);
   }
   n_hard_eq_ = 0;
   for (Index i = 0; i < hard.m_eq; ++i) {
@@ -580,6 +620,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   x0.setZero();
   r_ = n;
   z_identity_ = true;
+  graded_ = false;
   prev_work_.clear();
 
   auto infeasible = [&](const char* why) {
@@ -689,18 +730,30 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
     if (r_ == 0 || (me == 0 && mi == 0)) continue;  // nothing this level can still change
     const Index e0 = level_eq0_[k];
     Index k_rank = 0;
+    graded_ = false;
     double lam = damping_[k];
     bool fills_free = false;  // M has full column rank: the level leaves no free coordinate
+    bool damped_ls = false;   // the least-squares step was damped (zx_: Zᵀx₀ in the basis of M's QR)
     z_.head(r_).setZero();
     if (me) {
       to_free(Aeq_.block(e0, 0, me, n), M_.topLeftCorner(me, r_));
       c_.head(me) = beq_.segment(e0, me);
       c_.head(me).noalias() -= Aeq_.block(e0, 0, me, n) * x0;
-      if (me >= r_ && damping_[k] == 0.0 && step_limit_[k] == kInf) {
-        // at least as many rows as free coordinates (a posture): one QR of M, and with full
-        // column rank the level fixes every free coordinate (nothing is left below it)
+      // The rank is the rows' (the rule every freezing follows). On a level whose rows span
+      // more than kGradedSpan a posture's QR of M can read it otherwise (seed 8 #57), so there
+      // the rows decide first; on the others the QR of M alone decides a posture, as it agrees.
+      const bool plain = damping_[k] == 0.0 && step_limit_[k] == kInf, posture = me >= r_ && plain;
+      const bool rows_first = careful_[k] || !posture;
+      if (rows_first) {
+        ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol, nullptr, plain && careful_[k]);
+        if (ls_.qr.rank > ls_.qr.rank0) graded_ = graded_pays(me);
+        k_rank = ls_.qr.rank;
+      }
+      if (posture && (!rows_first || k_rank == r_)) {
+        // at least as many rows as free coordinates and of full column rank: the level fixes
+        // every free coordinate (nothing is left below it), by one QR of M
         PivotedQR& qr = ls_.qr2;
-        qr.compute(M_.topLeftCorner(me, r_), s_.rank_tol, true);
+        qr.compute(M_.topLeftCorner(me, r_), rows_first ? 0.0 : s_.rank_tol, true);
         if (qr.rank == r_) {
           fills_free = true;
           k_rank = r_;
@@ -710,8 +763,10 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
           for (Index j = 0; j < r_; ++j) z_[qr.perm[j]] = v_[j];
         }
       }
-      if (!fills_free) ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol);
-      if (!fills_free) k_rank = ls_.qr.rank;
+      if (!rows_first && !fills_free) {
+        ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol);
+        k_rank = ls_.qr.rank;
+      }
       if (k_rank && !fills_free) {
         ls_.solve_row_space(c_.head(me), u_.head(k_rank));
         if (damping_[k] > 0.0 || step_limit_[k] < kInf) {
@@ -727,6 +782,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
                 ls_.qr.a.topLeftCorner(k_rank, me).triangularView<Eigen::Upper>().transpose() * off_.head(k_rank);
             lam = ls_.solve_damped(v_.head(me), damping_[k], radius, u_.head(k_rank));
             u_.head(k_rank) -= off_.head(k_rank);
+            damped_ls = true;
           }
         }
         ls_.expand(u_.head(k_rank), z_.head(r_));
@@ -734,7 +790,22 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
     }
     xtry_.head(n) = x0;
     add_free_step(z_.head(r_), xtry_.head(n));
-    if (feasible_rows(xtry_.head(n), kAnyOwner, 1) && feasible_rows(xtry_.head(n), k, 0)) {
+    bool ls_optimal = feasible_rows(xtry_.head(n), kAnyOwner, 1) && feasible_rows(xtry_.head(n), k, 0);
+    if (ls_optimal && damped_ls && k_rank < r_) {
+      // A damped level minimises ½λ²‖Zᵀx‖² over every free coordinate: its minimiser also puts
+      // the part of Zᵀx outside M's row space at zero. The least-squares point (which leaves that
+      // part to the levels below) is optimal only if that point keeps the rows too; otherwise a
+      // row binds there and the QP prices it (held-out seed 8 #104: level 3, step-limited, at
+      // 11.1127 on the least-squares point against 11.1061, the minimum with the bound it meets)
+      v_.head(r_).setZero();
+      v_.segment(k_rank, r_ - k_rank) = zx_.segment(k_rank, r_ - k_rank);
+      ls_.qr.apply_q(v_.head(r_));
+      xfull_.head(n) = xtry_.head(n);
+      v_.head(r_) *= -1.0;
+      add_free_step(v_.head(r_), xfull_.head(n));
+      ls_optimal = feasible_rows(xfull_.head(n), kAnyOwner, 1) && feasible_rows(xfull_.head(n), k, 0);
+    }
+    if (ls_optimal) {
       // the least-squares point keeps 𝓘 and meets the level's inequalities: it is the optimum
       x0 = xtry_.head(n);
       for (Index i = r0; i < r0 + mi_all; ++i)
@@ -775,6 +846,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       } else {
         row.state = 2;
         to_free(G_.block(i, 0, 1, n), F_.block(nf, 0, 1, r_));
+        F_.row(nf).head(r_) *= row.weight;  // in the units of the level's cost, as its equality rows
         ++nf;
         ++violated;
       }
@@ -785,12 +857,13 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       // ls_ still holds the factorisation of M (the QP used its own workspaces)
       if (k_rank) shrink_basis(ls_.qr);
     } else if (nf) {
-      fqr_.compute_transpose(F_.topLeftCorner(nf, r_), s_.rank_tol);
+      fqr_.compute_transpose(F_.topLeftCorner(nf, r_), s_.rank_tol, nullptr, graded_);
       shrink_basis(fqr_);
     }
   }
 
   // 4. the minimum-norm x of the last optimal set
+  graded_ = false;
   if (r_ > 0) {
     if (z_identity_) {
       xtry_.head(n).setZero();
@@ -815,6 +888,33 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   out.least_squares = out.qp_levels == 0;  // phase 1 and the final step count too
 }
 
+// A level whose rows span from 1e8 down to 1e-8 has directions below rank_tol of its largest
+// pivot that its own rows still determine to many digits (seed 9 #107 of the degenerate
+// benchmark: singular values 5.3e8 … 0.128, and the direction of 0.128 carries 15 of the
+// level's 83). Those rows are taken (the level is graded: its freezing judges each row against
+// its own norm too) when they lower the level's least-squares cost by more than
+// kGradedGain·max(1, f); otherwise the level keeps the largest-pivot rule and leaves them to the
+// levels below: a level must not spend freedom on a gain no comparison at 1e-6 can see.
+bool HierarchySolver::graded_pays(Index me) {
+  PivotedQR& qr = ls_.qr;
+  const Index k1 = qr.rank, k0 = qr.rank0;
+  auto cost = [&](Index k) {
+    qr.rank = k;
+    z_.head(r_).setZero();
+    if (k) {
+      ls_.solve_row_space(c_.head(me), u_.head(k));
+      ls_.expand(u_.head(k), z_.head(r_));
+    }
+    v_.head(me) = c_.head(me);
+    v_.head(me).noalias() -= M_.topLeftCorner(me, r_) * z_.head(r_);
+    return 0.5 * v_.head(me).squaredNorm();
+  };
+  const double f1 = cost(k1), f0 = cost(k0);
+  const bool pays = f0 - f1 > kGradedGain * std::max(1.0, f1);
+  qr.rank = pays ? k1 : k0;
+  return pays;
+}
+
 // ------------------------------------------------------------------ the level QP
 //
 // Variables w = [y; s] (r free coordinates, m slacks of the level's own inequality rows, each
@@ -830,6 +930,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   ++out.qp_levels;
   const Index r = r_, n = n_;
   const bool final_step = level == static_cast<int>(level_eqn_.size());
+  careful_qp_ = level >= 0 && !final_step && careful_[level];
   const int owner = final_step ? kNoOwner : level;
   // own rows
   own_.clear();
@@ -1070,8 +1171,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   };
   // res_ ← K w − d and grad_ ← Kᵀ res_, the objective's gradient at w
   auto gradient = [&]() {
-    res_.head(nk) = -d_.head(nk);
-    res_.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w_.head(nvar);
+    residual(nk, nvar, w_.head(nvar), res_.head(nk));
     grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
   };
   Index dropped = -1;  // the candidate dropped by the last iteration
@@ -1154,12 +1254,14 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     // |Q_W|ᵀ and R_jj. A bound per multiplier, not one for all: a large weight on one slack must not
     // hide the multipliers of the rows it does not touch.
     const auto K = K_.topLeftCorner(nk, nvar);
-    v_.head(nk) = d_.head(nk).cwiseAbs() + res_.head(nk).cwiseAbs();
+    v_.head(nk) = d_.head(nk).cwiseAbs();
     for (Index j = 0; j < nvar; ++j) {
       const double wj = std::abs(w_[j]);
       if (wj != 0.0)
         for (Index i = 0; i < nk; ++i) v_[i] += std::abs(K(i, j)) * wj;
     }
+    if (careful_qp_) v_.head(nk) *= kEpsLong / kEps;  // the residual's sum ran in long double
+    v_.head(nk) += res_.head(nk).cwiseAbs();
     for (Index j = 0; j < nvar; ++j) {
       double t = 0.0;
       for (Index i = 0; i < nk; ++i) t += std::abs(K(i, j)) * v_[i];
@@ -1223,6 +1325,29 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   return true;
 }
 
+// r = K w − d; on a careful level each row summed in long double: rows of norm 1e8 beside rows
+// of norm 1e-8 cancel to a residual far below their terms, and in double its round-off
+// (ε·|K||w|) would swamp the gradient of the light rows and so the multipliers' signs (seed 9
+// #107 of the degenerate benchmark). The steps of such a level go through the rows (min_norm's
+// graded path), each judged against its own norm: the damping's rows of norm 1 beside rows of
+// 1.7e9 are not dependent (seed 0 #34).
+void HierarchySolver::residual(Index nk, Index nvar, const Eigen::Ref<const VectorXd>& w, Eigen::Ref<VectorXd> r) {
+  if (!careful_qp_) {
+    r.head(nk) = -d_.head(nk);
+    r.head(nk).noalias() += K_.topLeftCorner(nk, nvar) * w.head(nvar);
+    return;
+  }
+  long double* acc = acc_.data();
+  for (Index i = 0; i < nk; ++i) acc[i] = -static_cast<long double>(d_[i]);
+  for (Index j = 0; j < nvar; ++j) {
+    const long double wj = w[j];
+    if (wj == 0.0L) continue;
+    const double* col = K_.col(j).data();
+    for (Index i = 0; i < nk; ++i) acc[i] += col[i] * wj;
+  }
+  for (Index i = 0; i < nk; ++i) r[i] = static_cast<double>(acc[i]);
+}
+
 // The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), with the
 // working set's updated factorisation G_Wᵀ = Q [R; 0]: the correction that puts W's rows on
 // their targets, then the least-squares step on the nullspace Q[:, |W|:].
@@ -1240,9 +1365,9 @@ void HierarchySolver::eqp_step(Index nvar, Index nk) {
   }
   if (nf == 0 || nk == 0) return;
   tmp_.head(nvar) = w_.head(nvar) + p_.head(nvar);
-  res_.head(nk) = d_.head(nk);
-  res_.head(nk).noalias() -= K_.topLeftCorner(nk, nvar) * tmp_.head(nvar);
-  eq_ls_.min_norm(wqr_.KQ.block(0, nw, nk, nf), res_.head(nk), s_.rank_tol, tmp_.head(nf));
+  residual(nk, nvar, tmp_.head(nvar), res_.head(nk));
+  res_.head(nk) *= -1.0;
+  eq_ls_.min_norm(wqr_.KQ.block(0, nw, nk, nf), res_.head(nk), s_.rank_tol, tmp_.head(nf), careful_qp_);
   p_.head(nvar).noalias() += wqr_.Q.block(0, nw, nvar, nf) * tmp_.head(nf);
 }
 

@@ -84,22 +84,28 @@ struct Result {
 };
 
 /// Column-pivoted Householder QR, A P = Q R, in place on buffers allocated once.
-/// Stops at the numerical rank: the reflectors kept are exactly the first `rank` ones.
+/// Stops at the numerical rank: the reflectors kept are exactly the first `rank` ones (a caller
+/// may lower `rank` to `rank0` to use the largest pivot's rule alone).
 struct PivotedQR {
   MatrixXd a;        // factored matrix (rows × cols block): R above, reflectors below
-  VectorXd tau, norms, norms0, work;
+  VectorXd tau, norms, norms0, own, work;
   VectorXi perm;     // column j of the factorisation is column perm[j] of the input
-  Index rows = 0, cols = 0, rank = 0;
+  Index rows = 0, cols = 0, rank = 0, rank0 = 0;  // rank0 ≤ rank: see compute
 
   void reserve(Index max_rows, Index max_cols);
   /// Factor m (copied into the buffer); `pivot = false` keeps the column order (full column rank expected).
-  /// `block_ends` (ascending, the last = cols): columns pivot only within their block, and each
-  /// block's rank is judged against its own largest pivot: the first reflectors of a block
-  /// then factor it in the nullspace of the blocks before it, as if it were factored alone.
+  /// A column is independent of those pivoted before it when what is left of it exceeds rank_tol
+  /// times the largest pivot (rank0 of them). `graded`: the factorisation goes on past that, as
+  /// long as some column keeps more than rank_tol of its own norm (rank, ≥ rank0): columns of
+  /// norms 1e-8 beside 1e8, each accurate to its own scale (Householder QR is backward stable
+  /// column by column). `block_ends` (ascending, the last = cols): columns pivot only within
+  /// their block, and each block's rank is judged against its own largest pivot: the first
+  /// reflectors of a block then factor it in the nullspace of the blocks before it.
   void compute(const Eigen::Ref<const MatrixXd>& m, double rank_tol, bool pivot = true,
-               const Index* block_ends = nullptr);
+               const Index* block_ends = nullptr, bool graded = false);
   /// Factor the transpose of m.
-  void compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends = nullptr);
+  void compute_transpose(const Eigen::Ref<const MatrixXd>& m, double rank_tol, const Index* block_ends = nullptr,
+                         bool graded = false);
   /// v ← Qᵀ v or Q v (v: rows × k).
   void apply_qt(Eigen::Ref<MatrixXd> v) const;
   void apply_q(Eigen::Ref<MatrixXd> v, Index count = -1) const;  // the first `count` reflectors (−1: rank)
@@ -118,7 +124,8 @@ struct LeastSquares {
 
   void reserve(Index max_rows, Index max_cols);
   /// Factor B (m × c).
-  void factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends = nullptr);
+  void factor(const Eigen::Ref<const MatrixXd>& B, double rank_tol, const Index* block_ends = nullptr,
+              bool graded = false);
   /// u (rank) with B Q₁ u = P R[:k]ᵀ u ≈ c in the least-squares sense; returns false if rank 0.
   void solve_row_space(const Eigen::Ref<const VectorXd>& c, Eigen::Ref<VectorXd> u_out);
   /// argmin ‖R[:k]ᵀu − Pᵀc‖² + λ'²‖u‖², λ' ≥ λ the smallest with ‖u‖ ≤ radius (Moré–Sorensen).
@@ -129,7 +136,7 @@ struct LeastSquares {
   /// The minimum-norm least-squares z (c,) of ‖B z − c‖: for a B with at least as many rows as
   /// columns and full column rank one QR of B (B P = Q R); otherwise factor() and the row space.
   void min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Ref<const VectorXd>& c, double rank_tol,
-                Eigen::Ref<VectorXd> z);
+                Eigen::Ref<VectorXd> z, bool graded = false);
 };
 
 /// The QR factorisation of the working set's rows, G_Wᵀ = Q [R; 0], kept up to date as rows
@@ -196,6 +203,8 @@ class HierarchySolver {
   // m_factored: ls_.qr2 holds a pivoted QR of the level's M of full column rank.
   bool level_qp(int level, Index me, double lam, Index k_rank, bool m_factored, Result& out);
   void eqp_step(Index nvar, Index nk);
+  bool graded_pays(Index me);
+  void residual(Index nk, Index nvar, const Eigen::Ref<const VectorXd>& w, Eigen::Ref<VectorXd> r);
   double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
   double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
 
@@ -212,6 +221,7 @@ class HierarchySolver {
   std::vector<Index> level_eq0_, level_eqn_;
   std::vector<Index> block_ends_;  // the merged prefix's level boundaries (rows)
   std::vector<double> damping_, step_limit_;
+  std::vector<char> careful_;  // per level: its rows span more than kGradedSpan
   bool hard_zero_infeasible_ = false;
   LevelView raw_hard_;         // the caller's hard rows, for the raw violation
   VectorXd gx_;                // G x for every row
@@ -228,6 +238,8 @@ class HierarchySolver {
   MatrixXd Zalt_, Zalt2_;      // scratch of Z's size (swapped with Z, never re-allocated)
   Index r_ = 0;
   bool z_identity_ = true;
+  bool graded_ = false;       // the level being solved takes rows below the largest pivot's rule (graded_pays)
+  bool careful_qp_ = false;   // the level QP being solved is careful_: residuals in long double, steps by rows
   MatrixXd M_;                 // the level's equality block in the free coordinates (me × r)
   VectorXd c_, z_, u_, off_;
   LeastSquares ls_;
@@ -248,6 +260,8 @@ class HierarchySolver {
   static constexpr int kSkip = 9;
   WorkingSetQR wqr_;           // of G_Wᵀ, updated
   VectorXd res_, v_, tmp_, tmp2_;
+  VectorXd xfull_;             // a damped level's point with its free part outside M's row space at zero
+  std::vector<long double> acc_;  // the residual's long-double sums
   LeastSquares eq_ls_;
   PivotedQR kqr_;              // M's rows compressed to r (level_qp)
   std::vector<std::vector<Active>> warm_;  // per level (and the final step): global rows and sides
