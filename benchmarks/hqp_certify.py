@@ -39,7 +39,6 @@ import argparse
 import warnings
 
 import numpy as np
-import scipy.linalg
 
 from benchmarks.hqp_degenerate import _no_worse, _scaled_violation, degenerate
 from tests.hqp_problems import _accurate_qp

@@ -227,7 +227,6 @@ def test_a_warm_start_keeps_no_row_this_problem_does_not_hold():
     assert warm.hard_violation <= 1e-9
 
 
-
 def _no_worse(costs, ref_costs, rtol=1e-6):
     """costs is not lexicographically worse than ref_costs: at the first level where they differ by
     more than rtol·max(1, f*), costs is the lower."""
@@ -270,7 +269,7 @@ def test_a_graded_level_takes_the_rows_below_its_largest_pivot():
 
 
 @pytest.mark.parametrize("tag", ["0_34", "8_57", "8_89"])
-def test_rows_below_the_largest_pivot_freeze_by_their_cost(tag):
+def test_rows_of_very_different_norms_in_one_level(tag):
     """Held out, each once far from the Python cascades:
     * seed 0 #34: level 1 damped, rows of norm 2e-7 to 1.7e9. Its active set's steps judged the
       damping's rows (norm 1) dependent next to the largest pivot and stopped at 64.02 against
