@@ -40,7 +40,7 @@ import warnings
 
 import numpy as np
 
-from benchmarks.hqp_degenerate import _no_worse, _scaled_violation, degenerate
+from benchmarks.hqp_degenerate import _no_worse, _scaled_violation, degenerate, parse_against, references
 from tests.hqp_problems import _accurate_qp
 from wbqp import hqp
 
@@ -239,14 +239,8 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
 def _beaten(levels, hard, costs, against) -> bool:
     """Whether some backend of ``against`` finds a point that keeps the scaled hard rows and is
     lexicographically better than ``costs`` by more than 1e-6 (as hqp_degenerate counts)."""
-    for name in against:
-        try:
-            other = hqp.Solver(name).solve(levels, hard)
-        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
-            continue
-        if not _no_worse(costs, other.costs) and _scaled_violation(hard, other.x) <= 1e-9:
-            return True
-    return False
+    return any(not _no_worse(costs, other.costs) and _scaled_violation(hard, other.x) <= 1e-9
+               for _, other in references(levels, hard, against))
 
 
 def run(count: int, seed: int, every: bool, against: tuple[str, ...] = ("nullspace",)) -> dict:
@@ -285,10 +279,7 @@ def main() -> None:
     parser.add_argument("--against", default="nullspace",
                         help="comma-separated reference backends whose better points select the instances checked")
     args = parser.parse_args()
-    against = tuple(b.strip() for b in args.against.split(",") if b.strip())
-    unknown = [b for b in against if b not in hqp.backends()]
-    if unknown:
-        parser.error(f"unknown backend(s) {unknown}; valid: {sorted(hqp.backends())}")
+    against = parse_against(parser, args.against)
     warnings.simplefilter("ignore")
     for seed in range(args.start, args.start + args.seeds):
         print(run(args.instances, seed, args.all, against), flush=True)

@@ -87,6 +87,24 @@ def _excess(costs, other, rtol=1e-6) -> float:
     return 0.0
 
 
+def references(levels, hard, against):
+    """(name, solution) for each backend of ``against`` that answers."""
+    for name in against:
+        try:
+            yield name, hqp.Solver(name).solve(levels, hard)
+        except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
+            continue
+
+
+def parse_against(parser: argparse.ArgumentParser, text: str) -> tuple[str, ...]:
+    """The backends of a comma-separated ``--against``; an unknown one is a usage error naming the valid ones."""
+    against = tuple(b.strip() for b in text.split(",") if b.strip())
+    unknown = [b for b in against if b not in hqp.backends()]
+    if unknown:
+        parser.error(f"unknown backend(s) {unknown}; valid: {sorted(hqp.backends())}")
+    return against
+
+
 def run(count: int, seed: int, against: tuple[str, ...] = ("nullspace",)) -> dict:
     rng = np.random.default_rng(seed)
     solver = hqp.Solver("native")
@@ -103,11 +121,7 @@ def run(count: int, seed: int, against: tuple[str, ...] = ("nullspace",)) -> dic
             continue
         iterations.append(sol.info["iterations"])
         viol = max(viol, _scaled_violation(hard, sol.x))
-        for name in against:
-            try:
-                other = hqp.Solver(name).solve(levels, hard)
-            except (hqp.NoSolutionFound, hqp.InfeasibleHardConstraints):
-                continue
+        for name, other in references(levels, hard, against):
             # the Python backends' tolerance on the hard rows is absolute: on a row scaled by 1e-8
             # their point may lie far outside in x, and a lower cost there proves nothing
             if _no_worse(sol.costs, other.costs):
@@ -139,10 +153,7 @@ def main() -> None:
     parser.add_argument("--against", default="nullspace",
                         help="comma-separated reference backends (e.g. nullspace,cascade-daqp,cascade-quadprog,cascade-clarabel)")
     args = parser.parse_args()
-    against = tuple(b.strip() for b in args.against.split(",") if b.strip())
-    unknown = [b for b in against if b not in hqp.backends()]
-    if unknown:
-        parser.error(f"unknown backend(s) {unknown}; valid: {sorted(hqp.backends())}")
+    against = parse_against(parser, args.against)
     for seed in range(args.start, args.start + args.seeds):
         print(run(args.instances, seed, against), flush=True)
 

@@ -620,7 +620,6 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   x0.setZero();
   r_ = n;
   z_identity_ = true;
-  graded_ = false;
   prev_work_.clear();
 
   auto infeasible = [&](const char* why) {
@@ -730,7 +729,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
     if (r_ == 0 || (me == 0 && mi == 0)) continue;  // nothing this level can still change
     const Index e0 = level_eq0_[k];
     Index k_rank = 0;
-    graded_ = false;
+    bool graded = false;  // the level takes rows below the largest pivot's rule (graded_pays)
     double lam = damping_[k];
     bool fills_free = false;  // M has full column rank: the level leaves no free coordinate
     bool damped_ls = false;   // the least-squares step was damped (zx_: Zᵀx₀ in the basis of M's QR)
@@ -746,7 +745,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       const bool rows_first = careful_[k] || !posture;
       if (rows_first) {
         ls_.factor(M_.topLeftCorner(me, r_), s_.rank_tol, nullptr, plain && careful_[k]);
-        if (ls_.qr.rank > ls_.qr.rank0) graded_ = graded_pays(me);
+        if (ls_.qr.rank > ls_.qr.rank0) graded = graded_pays(me);
         k_rank = ls_.qr.rank;
       }
       if (posture && (!rows_first || k_rank == r_)) {
@@ -797,11 +796,10 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       // part to the levels below) is optimal only if that point keeps the rows too; otherwise a
       // row binds there and the QP prices it (held-out seed 8 #104: level 3, step-limited, at
       // 11.1127 on the least-squares point against 11.1061, the minimum with the bound it meets)
-      v_.head(r_).setZero();
-      v_.segment(k_rank, r_ - k_rank) = zx_.segment(k_rank, r_ - k_rank);
+      v_.head(k_rank).setZero();
+      v_.segment(k_rank, r_ - k_rank) = -zx_.segment(k_rank, r_ - k_rank);
       ls_.qr.apply_q(v_.head(r_));
       xfull_.head(n) = xtry_.head(n);
-      v_.head(r_) *= -1.0;
       add_free_step(v_.head(r_), xfull_.head(n));
       ls_optimal = feasible_rows(xfull_.head(n), kAnyOwner, 1) && feasible_rows(xfull_.head(n), k, 0);
     }
@@ -857,13 +855,12 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       // ls_ still holds the factorisation of M (the QP used its own workspaces)
       if (k_rank) shrink_basis(ls_.qr);
     } else if (nf) {
-      fqr_.compute_transpose(F_.topLeftCorner(nf, r_), s_.rank_tol, nullptr, graded_);
+      fqr_.compute_transpose(F_.topLeftCorner(nf, r_), s_.rank_tol, nullptr, graded);
       shrink_basis(fqr_);
     }
   }
 
   // 4. the minimum-norm x of the last optimal set
-  graded_ = false;
   if (r_ > 0) {
     if (z_identity_) {
       xtry_.head(n).setZero();

@@ -238,7 +238,6 @@ class HierarchySolver {
   MatrixXd Zalt_, Zalt2_;      // scratch of Z's size (swapped with Z, never re-allocated)
   Index r_ = 0;
   bool z_identity_ = true;
-  bool graded_ = false;       // the level being solved takes rows below the largest pivot's rule (graded_pays)
   bool careful_qp_ = false;   // the level QP being solved is careful_: residuals in long double, steps by rows
   MatrixXd M_;                 // the level's equality block in the free coordinates (me × r)
   VectorXd c_, z_, u_, off_;
