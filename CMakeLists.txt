@@ -62,7 +62,8 @@ option(WBQP_AVX2 "Also build wbqp._core_avx2 (AVX2 + FMA), loaded at run time on
 function(wbqp_core name)
   # NOMINSIZE: nanobind builds with -Os otherwise, 3x slower on pinocchio's algorithms (measured).
   # NB_DOMAIN: each module its own registry of bound types (they bind the same C++ types)
-  nanobind_add_module(${name} NOMINSIZE NB_DOMAIN ${name} wbqp/cpp/module.cpp wbqp/cpp/hqp.cpp)
+  nanobind_add_module(${name} NOMINSIZE NB_DOMAIN ${name} wbqp/cpp/module.cpp wbqp/cpp/hqp.cpp
+                      wbqp/cpp/kinematics.cpp wbqp/cpp/terms.cpp wbqp/cpp/core.cpp)
   target_include_directories(${name} SYSTEM PRIVATE "${WBQP_CMEEL_PREFIX}/include/eigen3" "${WBQP_CMEEL_PREFIX}/include")
   target_compile_definitions(${name} PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_PARALLELIZE WBQP_MODULE=${name}
                                              WBQP_NATIVE_ARCH=$<BOOL:${WBQP_NATIVE_ARCH}>

@@ -309,3 +309,20 @@ def test_a_damped_level_takes_its_least_squares_point_only_where_its_minimiser_k
     assert _no_worse(sol.costs, ref.costs), (sol.costs, ref.costs)
     for level, kind, f, best in certify(levels, hard, sol.x):
         assert np.isnan(best) or f <= best + 1e-6 * max(1.0, abs(best)), (level, kind, f, best)
+
+
+def test_a_level_larger_than_any_before_grows_the_workspace():
+    """Levels of 5, 12 and 39 equality rows, then of 5 and 51 (the same total): the second solve
+    equals a fresh solver's bitwise. Before, the workspace grew only with the total and the
+    51-row level overran buffers sized for 39 (an online change of the stack found it)."""
+    rng = np.random.default_rng(402)
+    n = 45
+
+    def problem(sizes):
+        return [hqp.Level(A=rng.normal(size=(m, n)), b=rng.normal(size=m)) for m in sizes]
+
+    first, second = problem([5, 12, 39]), problem([5, 51])
+    warm = hqp.Solver("native")
+    warm.solve(first)
+    x = warm.solve(second).x
+    assert np.array_equal(x, hqp.Solver("native").solve(second).x)

@@ -2,11 +2,19 @@
 
 One tick (:meth:`IKController.step`):
 
-1. ``robot.update(q)`` — one kinematics pass;
-2. ``stack.assemble(dt, t)`` — each active term writes its rows; levels and hard rows;
-3. ``hqp.Solver.solve`` — the strict-priority cascade (any backend of :mod:`wbqp.hqp`,
-   the report's pseudo-inverse ``pinv`` included), its workspace kept between ticks;
+1. one kinematics pass at q;
+2. each active term writes its rows; levels and hard rows;
+3. the strict-priority cascade, its workspace kept between ticks;
 4. ``q_next = q ⊕ q̇·dt`` on the configuration manifold.
+
+With the native backend (the default) the whole tick is one call into the compiled core
+(:class:`wbqp.native.Tick`): the built-in terms' rows, the solve and the integration in
+C++, the GIL released. Terms defined in Python (a user's subclass of ``Task`` or
+``Constraint``) compute their rows in Python first, and the core merges them into the
+same solve. With any other backend (of :mod:`wbqp.hqp`, the report's pseudo-inverse
+``pinv`` included) the tick is ``robot.update(q)``, ``stack.assemble(dt, t)`` and
+``hqp.Solver.solve`` in Python, the built-in terms' rows still computed by their compiled
+twins.
 
 Failure handling (documented degradation; a command is never non-finite):
 
@@ -27,9 +35,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from . import native
 from .errors import InvalidInput
 from .hqp import InfeasibleHardConstraints, Level, NoSolutionFound, Solver
-from .stack import Stack
+from .hqp.backends.native import NativeBackend
+from .stack import Stack, refuse_bad_rows
 from .terms import finite_float
 
 log = logging.getLogger(__name__)
@@ -82,11 +92,12 @@ class Report:
 
 def _residual(term, x: np.ndarray) -> float:
     r = 0.0
-    if term.A is not None and term.A.shape[0]:
-        r = max(r, float(np.max(np.abs(term.A @ x - term.b))))
-    if term.C is not None and term.C.shape[0]:
-        Cx = term.C @ x
-        r = max(r, float(np.max(np.maximum(term.lower - Cx, 0.0) + np.maximum(Cx - term.upper, 0.0))))
+    A, b, C, lower, upper = term._last_rows()
+    if A is not None and A.shape[0]:
+        r = max(r, float(np.max(np.abs(A @ x - b))))
+    if C is not None and C.shape[0]:
+        Cx = C @ x
+        r = max(r, float(np.max(np.maximum(lower - Cx, 0.0) + np.maximum(Cx - upper, 0.0))))
     return r
 
 
@@ -115,16 +126,27 @@ class IKController:
         self.qdot = np.zeros(robot.nv)
         self._report: Report | None = None
         self._ticked = False
+        backend = self.solver.backend
+        compiled = isinstance(backend, NativeBackend) and backend.module is native.module()
+        options = {k: v for k, v in backend_options.items() if k != "core"}
+        #: the compiled tick (None: this backend ticks in Python)
+        self._tick = native.Tick(robot, stack, options) if compiled else None
+        self._x, self._q_next = np.zeros(robot.nv), np.zeros(robot.nq)
 
-    def step(self, q: np.ndarray, t: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, q: np.ndarray, t: float | None = None, out: tuple[np.ndarray, np.ndarray] | None = None):
         """One tick at configuration ``q`` (nq,) and time ``t`` [s] (default: the last t + dt).
 
-        Returns (q̇ (nv,) [rad/s, m/s; base twist in base axes], q_next = q ⊕ q̇·dt (nq,)).
+        Returns (q̇ (nv,) [rad/s, m/s; base twist in base axes], q_next = q ⊕ q̇·dt (nq,)), new
+        arrays; or, with ``out=(qdot, q_next)`` (float64 arrays of those sizes), writes them and
+        returns ``out``: a tick that builds no arrays.
         """
         t0 = time.perf_counter()
         if self.stack.robot is not None and self.stack.robot is not self.robot:
             raise InvalidInput("a term added to the stack was built for another RobotModel than the controller's")
         t_next = (self.t + self.dt if self._ticked else 0.0) if t is None else finite_float(t, "t")
+        tick = self._tick
+        if tick is not None and tick.ready():
+            return self._compiled(tick, q, t_next, t0, out)
         self.robot.update(q)  # validates q (shape, finite) before anything changes
         self.t = t_next
         t1 = time.perf_counter()
@@ -139,7 +161,73 @@ class IKController:
                                                           "integrate": t4 - t3, "total": t4 - t0})
         self._report = None
         self._ticked = True
+        if out is not None:
+            out[0][:] = x
+            out[1][:] = q_next
+            return out
         return x, q_next
+
+    def _compiled(self, tick, q, t: float, t0: float, out):
+        """The tick in compiled code (wbqp.native.Tick); the failures as in the Python path."""
+        x, q_next = (self._x, self._q_next) if out is None else out
+        code = tick.step(q, t, self.dt, x, q_next)
+        if code < 0:  # an array that is not float64 C-contiguous of its size
+            q = self.robot._check_q(q)
+            if out is not None and not all(isinstance(a, np.ndarray) and a.dtype == float and a.flags.c_contiguous
+                                           and a.shape == (n,) for a, n in zip(out, (self.robot.nv, self.robot.nq))):
+                raise InvalidInput(f"out must be (qdot, q_next): float64 arrays of shapes ({self.robot.nv},) "
+                                   f"and ({self.robot.nq},)")
+            code = tick.step(np.ascontiguousarray(q), t, self.dt, x, q_next)
+        codes = tick.module.TICK
+        if code >= codes["BAD_GAIN"]:
+            self._refuse(tick, code, q)
+        self.t = t
+        numbers = list(tick.core.level_numbers)
+        status, info = {k: "optimal" for k in numbers}, {}
+        if code != codes["OK"]:
+            info = tick.core.info()
+            exc = self._failure(code, codes, info, len(numbers))
+            if self.on_failure == "raise":
+                raise exc
+            failed = info["failed_level"] if code == codes["LEVEL_FAILED"] else 1
+            level = min(failed, len(numbers)) if code == codes["LEVEL_FAILED"] else 1
+            if code == codes["INFEASIBLE_HARD"]:
+                log.warning("t = %.4f s: %s; holding the configuration (q̇ = 0)", self.t, exc)
+                status = {k: "failed" for k in numbers}
+            else:
+                log.warning("%s; returning the solution through level %d", exc, level - 1)
+                status = {k: ("optimal" if i < level - 1 else "failed" if i == level - 1 else "not solved")
+                          for i, k in enumerate(numbers)}
+                log.warning("t = %.4f s: level status %s", self.t, status)
+            info["error"] = str(exc)
+        self.robot._moved_to(q)
+        self._last = (numbers, None, status, info, {"tick": time.perf_counter() - t0, "total": time.perf_counter() - t0})
+        self._report = None
+        self._ticked = True
+        self.qdot = x.copy() if out is None else x
+        if out is not None:
+            return out
+        return self.qdot, q_next.copy()
+
+    @staticmethod
+    def _failure(code: int, codes: dict, info: dict, p: int):
+        if code == codes["INFEASIBLE_HARD"]:
+            return InfeasibleHardConstraints(f"the hard rows admit no solution (native: {info['message']})")
+        if code == codes["LEVEL_FAILED"]:
+            return NoSolutionFound(info["failed_level"], "native", info["message"])
+        return NoSolutionFound(1, "native", info["message"])  # a breakdown the core caught
+
+    def _refuse(self, tick, code: int, q) -> None:
+        """The tick refused its input (nothing changed): the error names the term or the joint vector."""
+        codes = tick.module.TICK
+        if code == codes["BAD_Q"]:
+            self.robot._check_q(q)  # raises, naming the entries
+        term = tick.plan_terms[tick.core.bad_term]
+        if code == codes["BAD_GAIN"]:
+            raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {self.dt:g} s gives gain·dt "
+                               f"= {term.max_gain * self.dt:.3g} > 1, which overshoots; lower the gain or dt")
+        refuse_bad_rows(term, *term._last_rows())
+        raise InvalidInput(f"{term.name}: its rows were refused this tick")  # pragma: no cover
 
     def _solve(self, levels, hard, numbers):
         if hard is None and not levels:
@@ -167,15 +255,23 @@ class IKController:
             raise InvalidInput("no tick yet: call step(q) first")
         if self._report is None:
             numbers, x, status, info, timings = self._last
+            if x is None:  # the compiled tick: its command, and the core's figures and costs (a failed tick: none)
+                x = self.qdot
+                core = self._tick.core.info()
+                c = core.pop("costs")
+                info = {**core, **info}
+                ok = "error" not in info and len(c) == len(numbers)
+                costs = {k: float(v) if ok else 0.0 for k, v in zip(numbers, c if ok else numbers)}
+            else:
+                levels = info.get("levels")
+                costs = ({k: lvl.cost(x) for k, lvl in zip(numbers, levels)} if levels is not None
+                         else {k: 0.0 for k in numbers})
             terms = []
             for term in self.stack.tasks() + self.stack.constraints():
                 if not term.active:
                     continue
                 terms.append(TermReport(term.name, term.describe(), self.stack.level_of(term.name),
                                         self.stack.weight(term.name), term.errors(), _residual(term, x)))
-            levels = info.get("levels")
-            costs = ({k: lvl.cost(x) for k, lvl in zip(numbers, levels)} if levels is not None
-                     else {k: 0.0 for k in numbers})
             self._report = Report(self.t, self.solver.backend.name, terms, costs, status, timings,
                                   {k: v for k, v in info.items() if k != "levels"})
         return self._report

@@ -89,6 +89,9 @@ class RobotModel:
         self.total_mass = float(pin.computeTotalMass(model)) + float(self._fixed_inertia.mass)
         self._q = np.full(self.nq, np.nan)
         self._com_valid = False
+        self._kin = None  # the compiled core's copy of the model (native_kinematics), built on first use
+        self._pending = False  # the compiled tick is at _pending_q; the Python kinematics follow when asked
+        self._pending_q = np.zeros(self.nq)
 
     # ------------------------------------------------------------------ names
     @property
@@ -179,6 +182,7 @@ class RobotModel:
 
         A no-op when ``q`` equals the configuration of the last pass.
         """
+        self._pending = False
         if np.array_equal(q, self._q):
             return
         q = self._check_q(q)
@@ -187,9 +191,31 @@ class RobotModel:
         self._q[:] = q
         self._com_valid = False
 
+    def native_kinematics(self):
+        """The compiled core's kinematics (``wbqp._core.Kinematics``), at :meth:`update`'s configuration.
+
+        The core's own copy of :attr:`model`, taken from it joint by joint and frame by frame
+        (:func:`wbqp.native.build_kinematics`), built on first use. The compiled terms compute
+        their rows on it.
+        """
+        if self._kin is None:
+            from .native import build_kinematics
+
+            self._kin = build_kinematics(self.model, self.name)
+        if not self._pending and not np.isnan(self._q[0]):
+            self._kin.update(self._q)  # a no-op when the core is at this configuration already
+        return self._kin
+
+    def _moved_to(self, q: np.ndarray) -> None:
+        """The compiled tick put the core's kinematics at ``q`` (checked): the Python ones follow when asked."""
+        self._pending_q[:] = q
+        self._pending = True
+
     @property
     def q(self) -> np.ndarray:
         """The configuration of the last :meth:`update` (nq,), read-only; NaN before the first."""
+        if self._pending:
+            self.update(self._pending_q)
         view = self._q.view()
         view.flags.writeable = False
         return view
@@ -197,6 +223,8 @@ class RobotModel:
     def _at(self, q: np.ndarray | None) -> None:
         if q is not None:
             self.update(q)
+        elif self._pending:
+            self.update(self._pending_q)
         elif np.isnan(self._q[0]):
             raise InvalidInput("no configuration yet: pass q, or call update(q) first")
 

@@ -36,6 +36,34 @@ def _shape(M):
     return None if M is None else M.shape
 
 
+def check_shapes(term: Term, nv: int | None, sa, sb, sc, sl, su) -> None:
+    """A term's rows: A (m, nv) with b (m,), C (m', nv) with lower, upper (m',) (the shapes given, None: absent)."""
+    for key, M, vecs in (("A", sa, (("b", sb),)), ("C", sc, (("lower", sl), ("upper", su)))):
+        if M is None:
+            if any(v is not None for _, v in vecs):
+                raise InvalidInput(f"{term.name}: it wrote {', '.join(k for k, v in vecs if v is not None)} without {key}")
+            continue
+        if len(M) != 2 or (nv is not None and M[1] != nv):
+            raise InvalidInput(f"{term.name}: {key} must have shape (rows, {nv}), got {M}")
+        for vkey, v in vecs:
+            if v != (M[0],):
+                raise InvalidInput(f"{term.name}: {vkey} must have shape ({M[0]},) for its {M[0]} rows of {key}, got {v}")
+
+
+def refuse_bad_rows(term: Term, A, b, C, lower, upper) -> None:
+    """Raise InvalidInput naming ``term`` if its rows are not finite or its bounds admit no value."""
+    for key, arr in (("A", A), ("b", b), ("C", C)):
+        if arr is not None and not np.isfinite(arr).all():
+            bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
+            raise InvalidInput(f"{term.name}: its rows ({key}) have non-finite entries at {bad} this tick")
+    if C is not None:
+        lo, hi = lower, upper
+        bad = np.flatnonzero(np.isnan(lo) | np.isnan(hi) | (lo == np.inf) | (hi == -np.inf) | (lo > hi))
+        if bad.size:
+            raise InvalidInput(f"{term.name}: bounds at rows {bad[:5].tolist()} admit no value "
+                               f"(lower {lo[bad[:5]].tolist()}, upper {hi[bad[:5]].tolist()}) this tick")
+
+
 def _entry(item):
     """(term, weight) from a term or a (term, weight) pair."""
     if isinstance(item, Term):
@@ -64,6 +92,7 @@ class Stack:
         self._layout = None  # (row layout, (buffers, per-group Level)) of the last tick, reused while it holds
         self._damping: dict[int, tuple[list, tuple[float, float]]] = {}  # id(level's term list) -> (it, (λ, Δ))
         self._terms: dict[str, Term] = {}
+        self._version = 0  # counts the changes of the plan (terms, levels, weights, damping, activation)
         self.robot = None  # the RobotModel every term is built for (set by the first term)
         if isinstance(levels, Term) or (isinstance(levels, tuple) and len(levels) == 2 and isinstance(levels[0], Term)):
             levels = [levels]  # a single term (or (term, weight)): one level
@@ -94,6 +123,7 @@ class Stack:
         self.robot = term.robot
         term._stack = self
         self._terms[term.name] = term
+        self._version += 1
 
     def add(self, term: Term, level: int | None = None, weight=1.0) -> Term:
         """Put ``term`` at ``level`` (1-based; ``None`` or ``len(levels) + 1``: a new lowest level)."""
@@ -123,6 +153,7 @@ class Stack:
         term = self.task(name)
         del self._terms[name]
         term._stack = None
+        self._version += 1
         self._weights.pop(name, None)
         if term in self._hard:
             self._hard.remove(term)
@@ -151,6 +182,7 @@ class Stack:
             self._levels.append([])
         self._levels[level - 1].append(term)
         self._levels = [lvl for lvl in self._levels if lvl]
+        self._version += 1
 
     def set_damping(self, level: int, damping: float = 0.0, step_limit: float = np.inf) -> None:
         """Damp level ``level`` (1-based) — see :class:`wbqp.hqp.Level` for the math.
@@ -167,6 +199,7 @@ class Stack:
         lvl = self._levels[int(level) - 1]
         self._damping[id(lvl)] = (lvl, check_damping(damping, step_limit, f"level {level}"))
         self._layout = None
+        self._version += 1
 
     def damping(self, level: int) -> tuple[float, float]:
         """(λ, Δ) of level ``level``: its damping and step limit ((0, inf): exact).
@@ -181,6 +214,7 @@ class Stack:
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
         self._layout = None  # the weights are part of the cached layout
+        self._version += 1
         term = self.task(name)
         if term in self._hard:
             raise InvalidInput(f"{name!r} is a hard constraint: it has no weight")
@@ -335,30 +369,13 @@ class Stack:
         """Each term's rows: A (m, nv) with b (m,), C (m', nv) with lower, upper (m',)."""
         nv = self.robot.nv if self.robot is not None else None
         for _, term, sa, sb, sc, sl, su, _ in layout:
-            for key, M, vecs in (("A", sa, (("b", sb),)), ("C", sc, (("lower", sl), ("upper", su)))):
-                if M is None:
-                    if any(v is not None for _, v in vecs):
-                        raise InvalidInput(f"{term.name}: it wrote {', '.join(k for k, v in vecs if v is not None)} without {key}")
-                    continue
-                if len(M) != 2 or (nv is not None and M[1] != nv):
-                    raise InvalidInput(f"{term.name}: {key} must have shape (rows, {nv}), got {M}")
-                for vkey, v in vecs:
-                    if v != (M[0],):
-                        raise InvalidInput(f"{term.name}: {vkey} must have shape ({M[0]},) for its {M[0]} rows of {key}, got {v}")
+            check_shapes(term, nv, sa, sb, sc, sl, su)
 
     def _refuse_bad_rows(self, layout) -> None:
         """Name the term whose rows are not finite, or whose bounds are NaN, +inf below, −inf above or crossed."""
         for _, term, sa, _, sc, _, _, _ in layout:
-            for key, arr in (("A", term.A if sa else None), ("b", term.b if sa else None), ("C", term.C if sc else None)):
-                if arr is not None and not np.isfinite(arr).all():
-                    bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
-                    raise InvalidInput(f"{term.name}: its rows ({key}) have non-finite entries at {bad} this tick")
-            if sc:
-                lo, hi = term.lower, term.upper
-                bad = np.flatnonzero(np.isnan(lo) | np.isnan(hi) | (lo == np.inf) | (hi == -np.inf) | (lo > hi))
-                if bad.size:
-                    raise InvalidInput(f"{term.name}: bounds at rows {bad[:5].tolist()} admit no value "
-                                       f"(lower {lo[bad[:5]].tolist()}, upper {hi[bad[:5]].tolist()}) this tick")
+            refuse_bad_rows(term, term.A if sa else None, term.b if sa else None, term.C if sc else None,
+                            term.lower if sc else None, term.upper if sc else None)
 
     def _row_weights(self, term: Term) -> np.ndarray:
         m = (term.A.shape[0] if term.A is not None else 0) + (term.C.shape[0] if term.C is not None else 0)

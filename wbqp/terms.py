@@ -138,6 +138,9 @@ class Term:
     row_weights_fixed: ClassVar[bool] = True
     #: True when the term has an error e(q) whose Jacobian is checked by finite differences.
     has_error: ClassVar[bool] = True
+    #: The compiled twin (a ``wbqp._core`` term) that computes a built-in type's rows, created by its
+    #: constructor; None for a term whose rows are computed in Python (a user's subclass).
+    _native = None
 
     def __init__(self, robot, name: str | None = None, *, active: bool = True):
         self.robot = robot
@@ -147,18 +150,48 @@ class Term:
         if not self._name:
             raise key_error("name", "a term needs a non-empty name")
         self._stack = None  # the Stack this term belongs to (one at most)
-        self.active = bool(active)
-        self.A: np.ndarray | None = None
-        self.b: np.ndarray | None = None
-        self.C: np.ndarray | None = None
-        self.lower: np.ndarray | None = None
-        self.upper: np.ndarray | None = None
+        self._active = bool(active)
+        self._A = self._b = self._C = self._lower = self._upper = None
         self._trajectory = None
 
     @property
     def name(self) -> str:
         """The term's name in its stack, fixed at construction (``name=...``)."""
         return self._name
+
+    @property
+    def active(self) -> bool:
+        """Whether the term writes rows (an inactive term stays in its level, and its stack, but is skipped)."""
+        return self._active
+
+    @active.setter
+    def active(self, value: bool) -> None:
+        self._active = bool(value)
+        self._changed()
+
+    def _changed(self) -> None:
+        """The term's place in a compiled tick changed (activation, its twin replaced): its stack re-plans."""
+        if self._stack is not None:
+            self._stack._version += 1
+
+    def _last_rows(self):
+        """(A, b, C, lower, upper) of the last tick (None where the term has no such rows)."""
+        tw = self._native
+        if tw is None:
+            return self._A, self._b, self._C, self._lower, self._upper
+        if not tw.computed:
+            return None, None, None, None, None
+        A, C = tw.A, tw.C
+        eq = (A, tw.b) if A.shape[1] else (None, None)
+        return (*eq, *((C, tw.lower, tw.upper) if C.shape[1] else (None, None, None)))
+
+    # the rows of the last tick: for a built-in type, read-only views of its compiled twin's
+    # buffers (valid until its next compute); a Python term sets them in its compute()
+    A = property(lambda self: self._last_rows()[0], lambda self, v: setattr(self, "_A", v))
+    b = property(lambda self: self._last_rows()[1], lambda self, v: setattr(self, "_b", v))
+    C = property(lambda self: self._last_rows()[2], lambda self, v: setattr(self, "_C", v))
+    lower = property(lambda self: self._last_rows()[3], lambda self, v: setattr(self, "_lower", v))
+    upper = property(lambda self: self._last_rows()[4], lambda self, v: setattr(self, "_upper", v))
 
     @property
     def n_rows(self) -> int | None:
@@ -199,6 +232,7 @@ class Term:
         if fn is not None and type(self).set_target is Term.set_target:
             raise InvalidInput(f"{type(self).__name__} {self.name!r} has no target to follow")
         self._trajectory = fn
+        self._changed()
 
     def _follow(self, t: float) -> None:
         if self._trajectory is not None:

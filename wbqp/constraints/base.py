@@ -41,6 +41,27 @@ class Constraint(Term):
         if g == 0.0 and type(self).bounds is not Constraint.bounds:
             raise key_error("gain", f"{self.name}: gain must be > 0 1/s (with 0 the bounds would pin g at its current value)")
         self._gain = g
+        if self._native is not None:
+            self._native.set_gain(g)
+
+    @property
+    def value(self) -> np.ndarray:
+        """This tick's g(q) (m,), in the constraint's units."""
+        return self._native.value if self._native is not None else self._value
+
+    @value.setter
+    def value(self, g: np.ndarray) -> None:
+        self._value = g
+
+    @property
+    def _computed(self) -> bool:
+        return self._native.computed if self._native is not None else self._done
+
+    @_computed.setter
+    def _computed(self, value: bool) -> None:
+        if self._native is not None:
+            self._native.computed = value
+        self._done = value
 
     @property
     def max_gain(self) -> float:
@@ -61,6 +82,9 @@ class Constraint(Term):
     def compute(self, dt: float, t: float = 0.0) -> None:
         if self._trajectory is not None:
             self._follow(t)
+        if self._native is not None:  # a built-in type: its compiled twin writes the rows
+            self._native.compute(self.robot.native_kinematics(), dt, t)
+            return
         g = self.compute_value()
         self.value = g
         lo, hi = self.bounds()

@@ -17,8 +17,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 
+from .. import native
 from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
@@ -41,8 +41,8 @@ class Camber(Task):
         self._fids = [robot.frame_id(w.wheel) for w in self.wheels]
         self._axes = [kin.spin_axis_local(robot, w) for w in self.wheels]
         self.normal = kin.unit_normal(normal)
-        self._e = np.zeros(self.dim)
-        self._J = np.zeros((self.dim, robot.nv))
+        self._native = native.module().CamberTask(robot.nv, self._fids, self._axes)
+        self._native.set_normal(self.normal)
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
 
@@ -53,16 +53,7 @@ class Camber(Task):
     def set_normal(self, normal: Sequence[float]) -> None:
         """The ground normal (3,) in the world (normalised here)."""
         self.normal = kin.unit_normal(normal)
-
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        robot, n = self.robot, self.normal
-        for i, fid in enumerate(self._fids):
-            u = robot.data.oMf[fid].rotation @ self._axes[i]
-            Jw = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[3:]
-            self._e[i] = -(n @ u)
-            self._J[i] = np.cross(u, n) @ Jw
-        return self._e.copy(), self._J
-
+        self._native.set_normal(self.normal)
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.camber" for w in self.wheels]

@@ -32,11 +32,15 @@ from typing import ClassVar
 import numpy as np
 import pinocchio as pin
 
+from .. import native
 from ..errors import InvalidInput
 from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_array, register
+
+
+RollingContactRows = ("ta", "tb", "n")  # RollingContact.ROWS: the twin's rolling rows
 
 
 @register
@@ -53,8 +57,8 @@ class Contact(Task):
                  active: bool = True):
         self.robot = robot
         self.wheels: list = []
-        self._anchors: list = []
-        self.set_normal(normal)
+        self.normal = kin.unit_normal(normal)
+        self._T = kin.plane_basis(self.normal)
         self._set_wheels(wheel_specs(robot, wheels))
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
@@ -69,18 +73,29 @@ class Contact(Task):
         if isinstance(getattr(self, "_gain", None), np.ndarray):
             raise InvalidInput(f"{self.name}: changing the wheels changes the rows; set a scalar gain first "
                                f"(the per-row gain has {self._gain.size} values)")
-        old = {w.wheel: a for w, a in zip(self.wheels, self._anchors)}
+        old = self._native
+        kept = {w.wheel: i for i, w in enumerate(self.wheels)}
         self.wheels = list(specs)
         self.dim = len(self.ROWS) * len(self.wheels)
         self._fids = [self.robot.frame_id(w.wheel) for w in self.wheels]
-        # per wheel [p_ref (3,) m world, R_ref (3, 3)]; None: taken at the next tick
-        self._anchors = [old.get(w.wheel, [None, None]) for w in self.wheels]
-        self._J = np.zeros((self.dim, self.robot.nv))
-        self._e = np.zeros(self.dim)
-        if hasattr(self, "indices"):  # online: the row set changed
+        radius = self.robot.wheel_radius
+        tw = native.module().ContactTask(self.robot.nv, self._fids, radius, self.ROWS == RollingContactRows)
+        tw.set_normal(self.normal)
+        for i, w in enumerate(self.wheels):  # the anchors of the wheels kept stay; the new ones are taken at the next tick
+            j = kept.get(w.wheel)
+            if old is not None and j is not None:
+                p, R = old.anchor(j), old.anchor_rotation(j)
+                if p is not None:
+                    tw.set_anchor(i, p)
+                if R is not None:
+                    tw.set_anchor_rotation(i, R)
+        self._native = tw
+        if hasattr(self, "indices"):  # online: the row set changed; the twin takes the options again
             self.set_indices(None)
+            self.set_joints(self.disabled_joints, self.enabled_joints)
+            self.gain = self._gain
             self._velocity = np.zeros(self.dim)
-            self.error = np.zeros(self.dim)
+            self._changed()
 
     def add_wheel(self, wheel: str | int) -> None:
         """Put ``wheel`` in contact: anchored where it is at the next tick."""
@@ -99,7 +114,8 @@ class Contact(Task):
 
     def reset(self) -> None:
         """Re-anchor every contact where it is at the next tick."""
-        self._anchors = [[None, None] for _ in self.wheels]
+        for i in range(len(self.wheels)):
+            self._native.clear_anchor(i)
 
     def set_normal(self, normal: Sequence[float]) -> None:
         """The ground normal (3,) in the world (normalised here).
@@ -108,11 +124,7 @@ class Contact(Task):
         (p_ref ← p_ref + r·(n_old − n_new)).
         """
         n = kin.unit_normal(normal)
-        old = getattr(self, "normal", None)
-        if old is not None:
-            for anchor in self._anchors:
-                if anchor[0] is not None:
-                    anchor[0] = anchor[0] + self.robot.wheel_radius * (old - n)
+        self._native.set_normal(n)  # moves the anchored points: p_ref ← p_ref + r·(n_old − n_new)
         self.normal = n
         self._T = kin.plane_basis(n)
 
@@ -125,41 +137,19 @@ class Contact(Task):
             raise InvalidInput(f"{self.name}: a contact target has no feed-forward velocity")
         f = len(self.wheels)
         pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name).reshape(f, 3)
-        for anchor, p in zip(self._anchors, pts):
-            anchor[0] = p.copy()
+        for i, p in enumerate(pts):
+            self._native.set_anchor(i, p)
 
     def contact_points(self) -> np.ndarray:
         """The anchored contact points (f, 3) [m, world] (NaN for a wheel not anchored yet)."""
-        return np.array([a[0] if a[0] is not None else np.full(3, np.nan) for a in self._anchors]).reshape(-1, 3)
+        pts = [self._native.anchor(i) for i in range(len(self.wheels))]
+        return np.array([p if p is not None else np.full(3, np.nan) for p in pts]).reshape(-1, 3)
 
     def set_indices(self, indices) -> None:
         super().set_indices(indices)
-        #: whether a tilt row is selected (when none is, evaluate skips the orientation errors)
+        #: whether a tilt row is selected (when none is, the tilt errors are not computed)
         self._tilt = bool((self.indices % len(self.ROWS) >= 3).any())
-
-    # ------------------------------------------------------------------ math
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        robot = self.robot
-        model, data, e, J = robot.model, robot.data, self._e, self._J
-        offset = robot.wheel_radius * self.normal
-        tilt = self._tilt
-        for i, fid in enumerate(self._fids):
-            oMf = data.oMf[fid]
-            anchor = self._anchors[i]
-            if anchor[0] is None:
-                anchor[0] = oMf.translation - offset
-            if anchor[1] is None:
-                anchor[1] = oMf.rotation.copy()  # oMf's arrays are views of pinocchio's data
-            J6 = pin.getFrameJacobian(model, data, fid, kin.LWA)
-            k = 5 * i
-            e[k : k + 3] = anchor[0] + offset - oMf.translation
-            J[k : k + 3] = J6[:3]
-            if tilt:
-                e_o, w_e = kin.orientation_error(anchor[1], oMf.rotation)
-                e[k + 3 : k + 5] = self._T @ e_o
-                J[k + 3 : k + 5] = (self._T @ kin.orientation_error_rate_map(e_o, w_e)) @ J6[3:]
-        return e.copy(), J
-
+        self._native.set_tilt(self._tilt)
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.{c}" for w in self.wheels for c in self.ROWS]

@@ -18,15 +18,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .. import native
 from ..errors import InvalidInput, JointNotFound
 from ..terms import actuated_joints, finite_float, register
 from .base import Constraint
-
-
-def _selection(robot, v_idx) -> np.ndarray:
-    S = np.zeros((len(v_idx), robot.nv))
-    S[np.arange(len(v_idx)), v_idx] = 1.0
-    return S
 
 
 @register
@@ -37,7 +32,7 @@ class JointPositionLimits(Constraint):
 
     def __init__(self, robot, name: str | None = "joint_limits", *, joints: Sequence[str] | None = None,
                  margin: float = 0.0, gain: float = 20.0, active: bool = True):
-        super().__init__(robot, name, gain=gain, active=active)
+        super().__init__(robot, name, gain=gain, active=active)  # validates the gain (forwarded below)
         names = actuated_joints(robot, joints)
         lo_all, hi_all = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
         self.joints, self._q, v = [], [], []
@@ -54,13 +49,14 @@ class JointPositionLimits(Constraint):
             free = sorted(set(names) - set(self.joints))
             raise InvalidInput(f"{self.name}: joints without a finite position range cannot be limited: {free}")
         self._q = np.array(self._q, dtype=int)
-        self._S = _selection(robot, v)
         self.margin = finite_float(margin, "margin", low=0.0)
         self.q_min = lo_all[self._q] + self.margin
         self.q_max = hi_all[self._q] - self.margin
         bad = [j for j, a, b in zip(self.joints, self.q_min, self.q_max) if a > b]
         if bad:
             raise InvalidInput(f"{self.name}: margin {self.margin} rad is wider than half the range of {bad}")
+        self._native = native.module().JointLimits(robot.nv, self._q.tolist(), v, self.q_min, self.q_max, False)
+        self._native.set_gain(self._gain)
 
     @property
     def n_rows(self) -> int:
@@ -70,7 +66,8 @@ class JointPositionLimits(Constraint):
         return self.robot.q[self._q]
 
     def compute_jacobian(self) -> np.ndarray:
-        return self._S
+        self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+        return np.array(self._native.C)
 
     def bounds(self):
         return self.q_min, self.q_max
@@ -96,7 +93,7 @@ class JointVelocityLimits(Constraint):
                 exc = JointNotFound(j, names, context=f"the joints of {self.name!r}")
                 exc.key = "limits"
                 raise exc
-        self.scale = finite_float(scale, "scale", low=1e-9, high=1.0)
+        self._scale = finite_float(scale, "scale", low=1e-9, high=1.0)
         self.joints, v, vmax = [], [], []
         for j in names:
             i = robot.v_index(j)
@@ -106,16 +103,22 @@ class JointVelocityLimits(Constraint):
                 v.append(i)
                 vmax.append(lim)
         self.v_max = np.array(vmax)
-        self._S = _selection(robot, v)
+        self._native = native.module().JointLimits(robot.nv, v, v, -self.scale * self.v_max, self.scale * self.v_max, True)
+
+    @property
+    def scale(self) -> float:
+        """The fraction s ∈ (0, 1] of each joint's v_max allowed."""
+        return self._scale
+
+    @scale.setter
+    def scale(self, value: float) -> None:
+        self._scale = finite_float(value, "scale", low=1e-9, high=1.0)
+        if self._native is not None:
+            self._native.set_bounds(-self._scale * self.v_max, self._scale * self.v_max)
 
     @property
     def n_rows(self) -> int:
         return len(self.joints)
-
-    def compute(self, dt: float, t: float = 0.0) -> None:
-        self.C = self._S
-        self.upper = self.scale * self.v_max
-        self.lower = -self.upper
 
     def errors(self):
         return []

@@ -26,10 +26,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 
 from ..terms import register
-from .contact import Contact
+from .contact import Contact, RollingContactRows
 
 
 @register
@@ -37,7 +36,7 @@ class RollingContact(Contact):
     """Wheels rolling without slip (rows wheel_i.ta, .tb, .n per wheel). Default: every wheel."""
 
     unit = "m"
-    ROWS = ("ta", "tb", "n")
+    ROWS = RollingContactRows
     has_error = False  # the tangential rows are on q̇ (non-holonomic); tests/test_tasks.py checks the rows
 
     def __init__(self, robot, name: str | None = "rolling", *, wheels: Sequence[str] | None = None,
@@ -56,26 +55,10 @@ class RollingContact(Contact):
         """``value``: points on the ground [m, world], (f, 3) or (3f,), wheels in order; only their height along n is used."""
         super().set_target(value, velocity)
 
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        robot, r, n, T = self.robot, self.robot.wheel_radius, self.normal, self._T
-        skew_n = pin.skew(n)
-        for i, fid in enumerate(self._fids):
-            p = robot.data.oMf[fid].translation - r * n
-            anchor = self._anchors[i]
-            if anchor[0] is None:
-                anchor[0] = p.copy()
-            J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            k = 3 * i
-            self._J[k : k + 2] = T @ (J6[:3] + r * (skew_n @ J6[3:]))
-            self._J[k + 2] = n @ J6[:3]
-            self._e[k : k + 2] = 0.0
-            self._e[k + 2] = n @ (anchor[0] - p)
-        return self._e.copy(), self._J
-
     def contact_points(self) -> np.ndarray:
         """The wheels' contact points now, c − r·n (f, 3) [m, world] (at the robot's current configuration)."""
         r = self.robot.wheel_radius
-        return np.array([self.robot.data.oMf[fid].translation - r * self.normal for fid in self._fids]).reshape(-1, 3)
+        return np.array([self.robot.frame_position(w.wheel) - r * self.normal for w in self.wheels]).reshape(-1, 3)
 
     def errors(self) -> list[tuple[str, float, str]]:
         if not self.wheels or not self._computed:

@@ -337,16 +337,19 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
     lvl_eq = std::max(lvl_eq, l.m_eq);
   }
   lvl_in = std::max(lvl_in, hard.m_in);  // phase 1 treats the hard rows as a level's own rows
-  if (n <= cap_n_ && rows <= cap_rows_ && eq <= cap_eq_ && lvl_in <= cap_lvl_in_ && hard.m_eq <= cap_hard_eq_ &&
-      level_row0_.capacity() >= levels.size() + 1 && warm_.size() >= levels.size() + 2)
+  // every size a buffer depends on is a capacity here: a level with more equality rows than any
+  // before grows the workspace even when the total does not (that once overran M_ and ls_)
+  if (n <= cap_n_ && rows <= cap_rows_ && eq <= cap_eq_ && lvl_in <= cap_lvl_in_ && lvl_eq <= cap_lvl_eq_ &&
+      hard.m_eq <= cap_hard_eq_ && level_row0_.capacity() >= levels.size() + 1 && warm_.size() >= levels.size() + 2)
     return;
   cap_n_ = std::max(n, cap_n_);
   cap_rows_ = std::max(rows, cap_rows_);
   cap_eq_ = std::max(eq, cap_eq_);
   cap_lvl_in_ = std::max(lvl_in, cap_lvl_in_);
+  cap_lvl_eq_ = std::max(lvl_eq, cap_lvl_eq_);
   cap_hard_eq_ = std::max(hard.m_eq, cap_hard_eq_);
   const Index N = cap_n_, R = cap_n_ + cap_lvl_in_;
-  const Index me = std::max<Index>(std::max(lvl_eq, cap_hard_eq_), 1);
+  const Index me = std::max<Index>(std::max(cap_lvl_eq_, cap_hard_eq_), 1);
   const Index nk = std::max(me, N) + cap_lvl_in_ + N;
   const Index nc = cap_rows_ + 1;
   grow(G_, cap_rows_ + 1, N);

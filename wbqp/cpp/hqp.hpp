@@ -209,7 +209,7 @@ class HierarchySolver {
   double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
 
   Settings s_;
-  Index n_ = 0, cap_levels_ = 0, cap_n_ = -1, cap_rows_ = -1, cap_eq_ = -1, cap_lvl_in_ = -1, cap_hard_eq_ = -1;
+  Index n_ = 0, cap_levels_ = 0, cap_n_ = -1, cap_rows_ = -1, cap_eq_ = -1, cap_lvl_in_ = -1, cap_lvl_eq_ = -1, cap_hard_eq_ = -1;
 
   // problem data (normalised inequality rows of every level and the hard ones)
   MatrixXd G_;                 // (rows × n)

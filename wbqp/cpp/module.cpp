@@ -5,9 +5,11 @@
 // arrays onto views, releases the GIL for the solve, and returns plain values. Any C++
 // exception that still escapes becomes a RuntimeError, which the Python side reports as
 // NoSolutionFound.
+#include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <pinocchio/config.hpp>
 #include <Eigen/Core>
@@ -15,7 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "core.hpp"
 #include "hqp.hpp"
+#include "kinematics.hpp"
+#include "terms.hpp"
 
 namespace nb = nanobind;
 using wbqp::Index;
@@ -136,6 +141,216 @@ struct Solver {
   }
 };
 
+
+// ------------------------------------------------------------------ the compiled tick
+// A view of one of a term's row buffers (valid until its next compute), kept alive by the term.
+using RowsArray = nb::ndarray<nb::numpy, const double>;
+
+RowsArray rows_view(const wbqp::RowMatrixXd& m) {
+  return RowsArray(m.data(), {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())}, nb::handle());
+}
+RowsArray vec_view(const wbqp::VectorXd& v) { return RowsArray(v.data(), {static_cast<size_t>(v.size())}, nb::handle()); }
+
+// A float64 C-contiguous 1-d buffer of `size` entries, held for the scope (nullptr: not one).
+struct Vec {
+  Py_buffer b{};
+  bool held = false;
+  double* get(nb::handle h, Index size, bool writable) {
+    if (PyObject_GetBuffer(h.ptr(), &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) {
+      PyErr_Clear();
+      return nullptr;
+    }
+    held = true;
+    if (b.ndim != 1 || b.itemsize != 8 || !b.format || std::strcmp(b.format, "d") != 0 || b.shape[0] != size)
+      return nullptr;
+    return static_cast<double*>(b.buf);
+  }
+  ~Vec() {
+    if (held) PyBuffer_Release(&b);
+  }
+};
+
+// Core.step(q, t, dt, x, q_next) -> code; q, x, q_next float64 C-contiguous (−1: an array is not).
+int core_step(wbqp::Core& core, const wbqp::Kinematics& kin, nb::handle q, double t, double dt, nb::handle x,
+              nb::handle q_next) {
+  Vec vq, vx, vn;
+  const double* pq = vq.get(q, kin.nq(), false);
+  double* px = vx.get(x, kin.nv(), true);
+  double* pn = vn.get(q_next, kin.nq(), true);
+  if (!pq || !px || !pn) return -1;
+  nb::gil_scoped_release release;
+  return core.step(pq, t, dt, px, pn);
+}
+
+nb::dict core_info(const wbqp::Core& core) {
+  const wbqp::Result& r = core.result();
+  nb::dict info;
+  info["iterations"] = r.iterations;
+  info["qp_levels"] = r.qp_levels;
+  info["minimum_norm"] = r.minimum_norm;
+  info["path"] = r.least_squares ? "least-squares" : "active-set";
+  info["costs"] = to_numpy(r.costs);
+  info["hard_violation"] = r.hard_violation;
+  info["failed_level"] = r.failed_level;
+  info["message"] = r.message;
+  return info;
+}
+
+void bind_tick(nb::module_& m) {
+  using namespace wbqp;
+  nb::class_<Kinematics>(m, "Kinematics", "The compiled core's copy of a robot's pinocchio model, and its data.")
+      .def(nb::init<>())
+      .def("add_joint", &Kinematics::add_joint)
+      .def("set_inertia", &Kinematics::set_inertia)
+      .def("add_frame", &Kinematics::add_frame)
+      .def("finalize", &Kinematics::finalize)
+      .def_prop_ro("nq", &Kinematics::nq)
+      .def_prop_ro("nv", &Kinematics::nv)
+      .def_prop_ro("njoints", &Kinematics::njoints)
+      .def_prop_ro("nframes", &Kinematics::nframes)
+      .def("idx_q", &Kinematics::idx_q)
+      .def("idx_v", &Kinematics::idx_v)
+      .def("update", [](Kinematics& k, nb::handle q) {
+        Vec v;
+        const double* p = v.get(q, k.nq(), false);
+        if (!p) throw nb::type_error("q must be a float64 C-contiguous array of nq entries");
+        k.update(p);
+      })
+      .def("translation", [](const Kinematics& k, Index f) { return Vector3d(k.translation(f)); })
+      .def("rotation", [](const Kinematics& k, Index f) { return Matrix3d(k.rotation(f)); })
+      .def("frame_jacobian", [](const Kinematics& k, Index f) {
+        Matrix6Xd J(6, k.nv());
+        k.frame_jacobian(f, J);
+        return Eigen::MatrixXd(J);
+      })
+      .def("com", [](Kinematics& k) { return Vector3d(k.com()); })
+      .def("com_jacobian", [](Kinematics& k) { return Eigen::MatrixXd(k.com_jacobian()); });
+
+  nb::class_<Term>(m, "Term", "A compiled term: its rows after compute (views, valid until the next compute).")
+      .def("compute", &Term::compute, nb::arg("kin"), nb::arg("dt"), nb::arg("t"))
+      .def_prop_ro("A", [](const Term& t) { return rows_view(t.A); }, nb::rv_policy::reference_internal)
+      .def_prop_ro("b", [](const Term& t) { return vec_view(t.b); }, nb::rv_policy::reference_internal)
+      .def_prop_ro("C", [](const Term& t) { return rows_view(t.C); }, nb::rv_policy::reference_internal)
+      .def_prop_ro("lower", [](const Term& t) { return vec_view(t.lower); }, nb::rv_policy::reference_internal)
+      .def_prop_ro("upper", [](const Term& t) { return vec_view(t.upper); }, nb::rv_policy::reference_internal)
+      .def_prop_ro("max_gain", &Term::max_gain)
+      .def_prop_ro("row_weights", [](const Term& t) { return VectorXd(t.row_weights()); })
+      .def_rw("computed", &Term::computed);
+  nb::class_<ExternalTerm, Term>(m, "ExternalTerm", "A term whose rows Python computes (set_rows before each tick).")
+      .def(nb::init<>())
+      .def("set_rows", [](ExternalTerm& t, nb::handle A, nb::handle b, nb::handle C, nb::handle lo, nb::handle hi) {
+        // float64 C-contiguous arrays (or None); assigned in place while the shapes stay the same
+        Buffers bufs;
+        bufs.reserve(5);
+        Py_ssize_t sa[2] = {0, 0}, sv[1] = {0};
+        if (A.is_none()) {
+          t.A.resize(0, 0);
+          t.b.resize(0);
+        } else {
+          const double* pa = bufs.get(A, 2, sa, "A must be a 2-d float64 C-contiguous array");
+          const double* pb = bufs.get(b, 1, sv, "b must be a 1-d float64 C-contiguous array");
+          if (sv[0] != sa[0]) throw nb::value_error("b must have A's rows");
+          t.A = Eigen::Map<const wbqp::RowMatrixXd>(pa, sa[0], sa[1]);
+          t.b = Eigen::Map<const wbqp::VectorXd>(pb, sv[0]);
+        }
+        if (C.is_none()) {
+          t.C.resize(0, 0);
+          t.lower.resize(0);
+          t.upper.resize(0);
+        } else {
+          Py_ssize_t sl[1] = {0}, su[1] = {0};
+          const double* pc = bufs.get(C, 2, sa, "C must be a 2-d float64 C-contiguous array");
+          const double* pl = bufs.get(lo, 1, sl, "lower must be a 1-d float64 C-contiguous array");
+          const double* pu = bufs.get(hi, 1, su, "upper must be a 1-d float64 C-contiguous array");
+          if (sl[0] != sa[0] || su[0] != sa[0]) throw nb::value_error("lower and upper must have C's rows");
+          t.C = Eigen::Map<const wbqp::RowMatrixXd>(pc, sa[0], sa[1]);
+          t.lower = Eigen::Map<const wbqp::VectorXd>(pl, sl[0]);
+          t.upper = Eigen::Map<const wbqp::VectorXd>(pu, su[0]);
+        }
+      }, nb::arg("A").none(), nb::arg("b").none(), nb::arg("C").none(), nb::arg("lower").none(),
+           nb::arg("upper").none())
+      .def("set_gain", &ExternalTerm::set_gain)
+      .def("set_row_weights", &ExternalTerm::set_row_weights);
+  nb::class_<Task, Term>(m, "Task", "A compiled task (rows J q̇ = v_ff + K e).")
+      .def("set_indices", &Task::set_indices)
+      .def("set_gain", &Task::set_gain)
+      .def("set_gains", &Task::set_gains)
+      .def("set_mask", &Task::set_mask)
+      .def("set_velocity", &Task::set_velocity)
+      .def_prop_ro("dim", &Task::dim)
+      .def_prop_ro("error", [](const Task& t) { return VectorXd(t.error()); })
+      .def_prop_ro("jacobian", [](const Task& t) { return rows_view(t.jacobian()); }, nb::rv_policy::reference_internal);
+  nb::class_<FrameTask, Task>(m, "FrameTask")
+      .def(nb::init<Index, Index, Index, bool, bool>(), nb::arg("nv"), nb::arg("frame"), nb::arg("base"),
+           nb::arg("position"), nb::arg("orientation"))
+      .def("set_point", &FrameTask::set_point)
+      .def("set_hold_offset", &FrameTask::set_hold_offset)
+      .def("set_position_target", &FrameTask::set_position_target)
+      .def("set_pose_target", &FrameTask::set_pose_target)
+      .def("set_position_checked", &FrameTask::set_position_checked)
+      .def("set_rotation_target", &FrameTask::set_rotation_target)
+      .def("clear_targets", &FrameTask::clear_targets)
+      .def("set_twist", &FrameTask::set_twist)
+      .def("position_target", [](const FrameTask& t) -> nb::object {
+        return t.has_position_target() ? nb::cast(Vector3d(t.position_target())) : nb::none();
+      })
+      .def("rotation_target", [](const FrameTask& t) -> nb::object {
+        return t.has_rotation_target() ? nb::cast(Matrix3d(t.rotation_target())) : nb::none();
+      })
+      .def_prop_ro("w_e", &FrameTask::w_e);
+  nb::class_<CoMTask, Task>(m, "CoMTask")
+      .def(nb::init<Index>(), nb::arg("nv"))
+      .def("set_target", &CoMTask::set_target)
+      .def("set_target_checked", &CoMTask::set_target_checked)
+      .def("target", [](const CoMTask& t) -> nb::object {
+        return t.has_target() ? nb::cast(Vector3d(t.target())) : nb::none();
+      });
+  nb::class_<PostureTask, Task>(m, "PostureTask")
+      .def(nb::init<Index, Index, const IndexVector&>(), nb::arg("nv"), nb::arg("nq"), nb::arg("v"))
+      .def("set_reference", &PostureTask::set_reference)
+      .def("set_joint_weights", &PostureTask::set_joint_weights);
+  nb::class_<JointVelocityTask, Task>(m, "JointVelocityTask")
+      .def(nb::init<Index, const IndexVector&>(), nb::arg("nv"), nb::arg("v"));
+  nb::class_<ContactTask, Task>(m, "ContactTask")
+      .def(nb::init<Index, const IndexVector&, double, bool>(), nb::arg("nv"), nb::arg("frames"), nb::arg("radius"),
+           nb::arg("rolling"))
+      .def("set_normal", &ContactTask::set_normal)
+      .def("set_anchor", &ContactTask::set_anchor)
+      .def("clear_anchor", &ContactTask::clear_anchor)
+      .def("set_tilt", &ContactTask::set_tilt)
+      .def("set_anchor_rotation", &ContactTask::set_anchor_rotation)
+      .def("anchor", [](const ContactTask& t, Index i) -> nb::object {
+        return t.anchored(i) ? nb::cast(Vector3d(t.anchor(i))) : nb::none();
+      })
+      .def("anchor_rotation", [](const ContactTask& t, Index i) -> nb::object {
+        return t.rotation_anchored(i) ? nb::cast(Matrix3d(t.anchor_rotation(i))) : nb::none();
+      })
+      .def("plane", [](const ContactTask& t) { return Eigen::MatrixXd(t.plane()); });
+  nb::class_<CamberTask, Task>(m, "CamberTask")
+      .def(nb::init<Index, const IndexVector&, const std::vector<Vector3d>&>(), nb::arg("nv"), nb::arg("frames"),
+           nb::arg("axes"))
+      .def("set_normal", &CamberTask::set_normal);
+  nb::class_<JointLimits, Term>(m, "JointLimits")
+      .def(nb::init<Index, const IndexVector&, const IndexVector&, const VectorXd&, const VectorXd&, bool>(),
+           nb::arg("nv"), nb::arg("q"), nb::arg("v"), nb::arg("lower"), nb::arg("upper"), nb::arg("velocity"))
+      .def("set_gain", &JointLimits::set_gain)
+      .def("set_bounds", &JointLimits::set_bounds)
+      .def_prop_ro("value", [](const JointLimits& t) { return VectorXd(t.value()); });
+
+  nb::class_<Core>(m, "Core", "One controller tick in compiled code (wbqp.IKController's compiled path).")
+      .def(nb::init<Kinematics&, const Settings&>(), nb::arg("kin"), nb::arg("settings"), nb::keep_alive<1, 2>())
+      .def("clear_plan", &Core::clear_plan)
+      .def("add", &Core::add, nb::arg("term"), nb::arg("level"), nb::arg("weight"))
+      .def("set_damping", &Core::set_damping)
+      .def("reset", [](Core& c) { c.solver().reset(); })
+      .def("info", &core_info)
+      .def_prop_ro("bad_term", &Core::bad_term)
+      .def_prop_ro("level_numbers", [](const Core& c) { return c.level_numbers(); })
+      .def("x", [](const Core& c) { return to_numpy(c.result().x); });
+  m.def("core_step", &core_step, nb::arg("core"), nb::arg("kin"), nb::arg("q"), nb::arg("t"), nb::arg("dt"),
+        nb::arg("x"), nb::arg("q_next"), "One compiled tick: returns its code (−1: an array is not float64 contiguous).");
+}
+
 }  // namespace
 
 // The same source builds two modules (CMakeLists.txt): wbqp._core for any x86-64 (SSE2) and,
@@ -168,6 +383,16 @@ NB_MODULE(WBQP_MODULE, m) {
       .def("solve", &Solver::solve, nb::arg("n"), nb::arg("hard").none(), nb::arg("levels"),
            "Solve; returns (code, x, info, failed_level, partial, message).")
       .def("reset", [](Solver& s) { s.solver.reset(); }, "Forget the kept active sets.");
+  bind_tick(m);
+  nb::dict tick;
+  tick["OK"] = static_cast<int>(wbqp::kTickOk);
+  tick["LEVEL_FAILED"] = static_cast<int>(wbqp::kTickLevelFailed);
+  tick["INFEASIBLE_HARD"] = static_cast<int>(wbqp::kTickInfeasibleHard);
+  tick["NON_FINITE"] = static_cast<int>(wbqp::kTickNonFinite);
+  tick["BAD_GAIN"] = static_cast<int>(wbqp::kTickBadGain);
+  tick["BAD_ROWS"] = static_cast<int>(wbqp::kTickBadRows);
+  tick["BAD_Q"] = static_cast<int>(wbqp::kTickBadQ);
+  m.attr("TICK") = tick;
   m.attr("OK") = static_cast<int>(wbqp::kOk);
   m.attr("LEVEL_FAILED") = static_cast<int>(wbqp::kLevelFailed);
   m.attr("INFEASIBLE_HARD") = static_cast<int>(wbqp::kInfeasibleHard);

@@ -40,8 +40,8 @@ class Task(Term):
                  active: bool = True, default_disabled: Sequence[str] = ()):
         super().__init__(robot, name, active=active)
         self._default_disabled = tuple(default_disabled)
-        self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension (replaced, never written in place)
         self._velocity_checked, self._velocity_zero = None, True
+        self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension (replaced, never written in place)
         self.error = np.zeros(self.dim)  # this tick's e (full dimension)
         self._computed = False  # no tick yet: errors() reports nothing
         self.set_indices(indices)
@@ -65,12 +65,18 @@ class Task(Term):
                             "would be selected; set the gain first")
         self.indices = idx
         self._all_rows = bool(idx.size == self.dim and (idx == np.arange(self.dim)).all())
+        if self._native is not None:
+            self._native.set_indices(idx.tolist())
+            if isinstance(g, np.ndarray):
+                self._native.set_gains(g)
 
     def set_joints(self, disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None) -> None:
         """Zero the columns of ``disabled_joints``, or of every joint not in ``enabled_joints``."""
         self.disabled_joints = list(disabled_joints or [])
         self.enabled_joints = None if enabled_joints is None else list(enabled_joints)
         self._masked = column_mask(self.robot, self.disabled_joints, self.enabled_joints, self._default_disabled)
+        if self._native is not None:
+            self._native.set_mask([] if self._masked is None else self._masked.tolist())
 
     @property
     def gain(self) -> np.ndarray | float:
@@ -87,6 +93,45 @@ class Task(Term):
                 raise key_error("gain", f"{self.name}: gain must be non-negative, got {g}")
             self._gain = g
         self._gain_check()
+        if self._native is not None:
+            if isinstance(self._gain, float):
+                self._native.set_gain(self._gain)
+            else:
+                self._native.set_gains(self._gain)
+
+    # ------------------------------------------------------------------ state (the compiled twin's, when there is one)
+    @property
+    def _velocity(self) -> np.ndarray:
+        """The feed-forward ė_des (dim,), full dimension; replaced by :meth:`set_target`, never written in place."""
+        return self._ff
+
+    @_velocity.setter
+    def _velocity(self, v: np.ndarray) -> None:
+        if v is getattr(self, "_ff", None):
+            return
+        self._ff = v
+        self._ff_zero = not v.any()
+        if self._native is not None:
+            self._native.set_velocity(v)
+
+    @property
+    def error(self) -> np.ndarray:
+        """This tick's e (dim,), full dimension, in the task's units (zeros before the first tick)."""
+        return self._native.error if self._native is not None else self._error
+
+    @error.setter
+    def error(self, value: np.ndarray) -> None:
+        self._error = value
+
+    @property
+    def _computed(self) -> bool:
+        return self._native.computed if self._native is not None else self._done
+
+    @_computed.setter
+    def _computed(self, value: bool) -> None:
+        if self._native is not None:
+            self._native.computed = value
+        self._done = value
 
     def _gain_check(self) -> None:
         g = getattr(self, "_gain", None)
@@ -101,12 +146,18 @@ class Task(Term):
     # ------------------------------------------------------------------ math (subclasses)
     def compute_error(self) -> np.ndarray:
         """e(q) = x_des − x(q), full dimension (dim,), at the robot's current configuration (a new array)."""
+        if self._native is not None:
+            self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+            return self._native.error
         if type(self).evaluate is Task.evaluate:
             raise NotImplementedError(f"{type(self).__name__} defines neither compute_error nor evaluate")
         return np.array(self.evaluate()[0])
 
     def compute_jacobian(self) -> np.ndarray:
         """J(q) (dim, nv) with ė = ė_des − J q̇, before row selection and column masks (a new array)."""
+        if self._native is not None:
+            self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+            return np.array(self._native.jacobian)
         if type(self).evaluate is Task.evaluate:
             raise NotImplementedError(f"{type(self).__name__} defines neither compute_jacobian nor evaluate")
         return np.array(self.evaluate()[1])
@@ -127,6 +178,9 @@ class Task(Term):
     def compute(self, dt: float, t: float = 0.0) -> None:
         if self._trajectory is not None:
             self._follow(t)
+        if self._native is not None:  # a built-in type: its compiled twin writes the rows
+            self._native.compute(self.robot.native_kinematics(), dt, t)
+            return
         e, J = self.evaluate()
         self.error = e
         ff = self.feedforward()  # None: zero
@@ -162,7 +216,7 @@ class Task(Term):
     def _set_velocity(self, velocity, size: int | None = None) -> np.ndarray:
         """Validate a feed-forward of the selected rows' size or the full size; return it full-size."""
         if velocity is None:
-            return np.zeros(self.dim)
+            return self._ff if self._ff_zero else np.zeros(self.dim)
         v = finite_vector(velocity, "velocity", owner=self.name)
         if v.shape[0] == self.dim:
             return v

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .. import native
 from ..errors import InvalidInput
 from ..terms import finite_vector, register
 from .base import Task
@@ -28,16 +29,24 @@ class CoM(Task):
     def __init__(self, robot, name: str | None = "com", *, gain=1.0, indices: Sequence[int] | None = None,
                  disabled_joints: Sequence[str] | None = None, enabled_joints: Sequence[str] | None = None,
                  active: bool = True):
+        self._native = native.module().CoMTask(robot.nv)
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
-        self.target: np.ndarray | None = None  # m, world
-        self._partial = False  # rows of the target still to be taken from the first tick
+
+    @property
+    def target(self) -> np.ndarray | None:
+        """The target [m, world] (3,); None until the first tick holds the CoM (NaN: rows held from it)."""
+        return self._native.target()
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: the CoM position [m, world], (3,), or one entry per selected row (x, y for an xy task).
 
         ``velocity``: its rate [m/s], same shapes. Rows not selected keep their target.
         """
+        if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and velocity is None \
+                and self._native.set_target_checked(value):  # the fast path: a finite (3,) array, checked in C++
+            self._velocity = self._set_velocity(None)
+            return
         v = finite_vector(value, "target", owner=self.name)
         if v.shape[0] == 3:
             full = v.copy()
@@ -47,21 +56,8 @@ class CoM(Task):
         else:
             raise InvalidInput(f"{self.name}: a CoM target has 3 entries (x, y, z) or {self.indices.size} "
                                f"(the selected rows {self.describe()}), got {v.shape[0]}")
-        self.target = full
-        self._partial = bool(np.isnan(full).any())
+        self._native.set_target(full)  # NaN rows: taken from the next tick's CoM
         self._velocity = self._set_velocity(velocity)
-
-    def compute_error(self) -> np.ndarray:
-        com = self.robot.com()
-        if self.target is None:
-            self.target = com
-        elif self._partial:  # an xy target set before the first tick: hold z
-            self.target = np.where(np.isnan(self.target), com, self.target)
-            self._partial = False
-        return self.target - com
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self.robot.com_jacobian()
 
     def row_labels(self) -> list[str]:
         return ["x", "y", "z"]

@@ -31,6 +31,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from .. import native
 from ..errors import FrameNotFound, InvalidInput
 from ..terms import finite_array, finite_vector, key_error, register
 from . import _kinematics as kin
@@ -69,16 +70,14 @@ class Frame(Task):
         self._fid = _frame_id(robot, distal_link, "distal_link")
         self.base_link = base_link
         self._bid = None if base_link == "world" else _frame_id(robot, base_link, "base_link")
+        self._native = native.module().FrameTask(robot.nv, self._fid, -1 if self._bid is None else self._bid,
+                                                 self.position, self.orientation)
         self.set_point(point)
         self.hold_offset = finite_vector(hold_offset, "hold_offset", 3)  # m, base axes
         self._twist = np.zeros(6)  # target twist [m/s, rad/s], base axes
         self._moving = False  # whether the twist is non-zero
-        self._J = np.zeros((self.dim, robot.nv))
         super().__init__(robot, name or distal_link, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active, default_disabled=default_disabled)
-        self.p_des: np.ndarray | None = None  # m, base axes
-        self.R_des: np.ndarray | None = None
-        self._we = 1.0
 
     @classmethod
     def examples(cls, robot):
@@ -95,7 +94,40 @@ class Frame(Task):
     def set_point(self, point_local: Sequence[float]) -> None:
         """Move the task point to ``point_local`` [m, distal-link axes] (the target is kept)."""
         self.point = finite_vector(point_local, "point", 3)
-        self._point = self.point if self.point.any() else None  # None: the frame origin (no offset term)
+        self._native.set_point(self.point)
+
+    @property
+    def hold_offset(self) -> np.ndarray:
+        """[m, base axes]: the held target is the first tick's position moved by this (until set_target)."""
+        return self._hold_offset.copy()
+
+    @hold_offset.setter
+    def hold_offset(self, value) -> None:
+        self._hold_offset = finite_vector(value, "hold_offset", 3)
+        self._native.set_hold_offset(self._hold_offset)
+
+    @property
+    def p_des(self) -> np.ndarray | None:
+        """The target position [m, base axes]; None until the first tick holds it (or set_target sets it)."""
+        return self._native.position_target()
+
+    @p_des.setter
+    def p_des(self, value) -> None:
+        if value is None:
+            raise InvalidInput(f"{self.name}: p_des is set by set_target")
+        self._native.set_position_target(finite_vector(value, "target", 3, self.name))
+
+    @property
+    def R_des(self) -> np.ndarray | None:
+        """The target rotation (3, 3) in base axes; None until the first tick holds it (or set_target sets it)."""
+        return self._native.rotation_target()
+
+    @R_des.setter
+    def R_des(self, value) -> None:
+        R = np.array(value, dtype=float)
+        if not kin.is_rotation(R):
+            raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
+        self._native.set_rotation_target(R)
 
     def set_target(self, value, velocity=None) -> None:
         """Target pose in the base frame: a pin.SE3, a 4×4 transform, a position (3,) or a rotation (3, 3).
@@ -103,15 +135,19 @@ class Frame(Task):
         ``velocity``: the target's twist [v (m/s), ω (rad/s)] in base axes, (6,), or the
         task's part only ((3,) for a position- or orientation-only task).
         """
+        if velocity is None:  # the fast paths: a pin.SE3 for a full pose, a position array; checked in C++
+            if isinstance(value, pin.SE3) and self.position and self.orientation:
+                if not self._native.set_pose_target(value.translation, value.rotation):
+                    raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
+                if self._moving:
+                    self._set_twist(np.zeros(6))
+                return
+            if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and self.position:
+                if self._native.set_position_checked(value):
+                    if self._moving:
+                        self._set_twist(np.zeros(6))
+                    return
         p, R = None, None
-        if isinstance(value, pin.SE3) and velocity is None and self.position and self.orientation:
-            p, R = value.translation.copy(), value.rotation.copy()  # pinocchio's are views of the SE3
-            if not (np.isfinite(p).all() and kin.is_rotation(R)):
-                raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
-            self.p_des, self.R_des = p, R
-            if self._moving:
-                self._twist, self._moving = np.zeros(6), False
-            return
         if isinstance(value, pin.SE3):
             p, R = value.translation, value.rotation
         else:
@@ -144,68 +180,20 @@ class Frame(Task):
                 raise key_error("velocity", f"{self.name}: velocity must be a twist (6,) [m/s, rad/s]"
                                 + (" or (3,)" if self.dim == 3 else "") + f", got {v.shape[0]} entries")
         if p is not None:
-            self.p_des = p
+            self._native.set_position_target(p)
         if R is not None:
-            self.R_des = R
+            self._native.set_rotation_target(R)
+        self._set_twist(v6)
+
+    def _set_twist(self, v6: np.ndarray) -> None:
         self._twist = v6
         self._moving = bool(v6.any())
-
-    # ------------------------------------------------------------------ math
-    def _kinematics(self):
-        robot = self.robot
-        p, R, Jv, Jw = kin.point_world(robot, self._fid, self._point)
-        if self._bid is None:
-            return p, R, Jv, Jw
-        return kin.relative(p, R, Jv, Jw, kin.point_world(robot, self._bid, None))
-
-    def _state(self):
-        p, R, Jv, Jw = self._kinematics()
-        if self.p_des is None:
-            self.p_des = p + self.hold_offset
-        if self.R_des is None:
-            self.R_des = R.copy()
-        return p, R, Jv, Jw
-
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        p, R, Jv, Jw = self._state()
-        J = self._J  # the task's buffer (the stack copies the rows)
-        if self.position:
-            J[:3] = Jv
-            if not self.orientation:
-                return self.p_des - p, J
-        eo, self._we = kin.orientation_error(self.R_des, R)
-        np.matmul(kin.orientation_error_rate_map(eo, self._we), Jw, out=J[3 if self.position else 0 :])
-        if not self.position:
-            return eo, J
-        e = np.empty(6)
-        np.subtract(self.p_des, p, out=e[:3])
-        e[3:] = eo
-        return e, J
-
-
-    def scaled_error(self) -> np.ndarray:
-        """Position rows: e_p. Orientation rows: w_e·e_o, which bounds the command (see the module docstring)."""
-        if not self.orientation:
-            return self.error
-        out = self.error.copy()
-        out[3 if self.position else 0 :] *= self._we
-        return out
+        self._native.set_twist(v6)
 
     @property
     def target_velocity(self) -> np.ndarray:
         """The target's twist (6,) [v m/s, ω rad/s] in base axes, as last set (zeros if none)."""
         return self._twist.copy()
-
-    def feedforward(self) -> np.ndarray | None:
-        if not self._moving:
-            return None
-        parts = []
-        if self.position:
-            parts.append(self._twist[:3])
-        if self.orientation:
-            e = self.error[3:] if self.position else self.error
-            parts.append(kin.target_rate_map(e, self._we) @ self._twist[3:])
-        return np.concatenate(parts) if len(parts) > 1 else parts[0]
 
     # ------------------------------------------------------------------ display
     def row_labels(self) -> list[str]:

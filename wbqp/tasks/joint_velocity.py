@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .. import native
 from ..errors import InvalidInput
 from ..terms import actuated_joints, finite_vector, register
 from .base import Task
@@ -28,9 +29,7 @@ class JointVelocity(Task):
                  enabled_joints: Sequence[str] | None = None, active: bool = True):
         self.joints = actuated_joints(robot, joints)
         self.dim = len(self.joints)
-        self._S = np.zeros((self.dim, robot.nv))
-        self._S[np.arange(self.dim), [robot.v_index(j) for j in self.joints]] = 1.0
-        self._zero = np.zeros(self.dim)
+        self._native = native.module().JointVelocityTask(robot.nv, [robot.v_index(j) for j in self.joints])
         super().__init__(robot, name, gain=0.0, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
 
@@ -39,12 +38,6 @@ class JointVelocity(Task):
         if velocity is not None:
             raise InvalidInput(f"{self.name}: a JointVelocity target is the velocity itself; pass it as value, not velocity")
         self._velocity = self._set_velocity(finite_vector(value, "target", owner=self.name))
-
-    def compute_error(self) -> np.ndarray:
-        return self._zero
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self._S
 
     def row_labels(self) -> list[str]:
         return list(self.joints)

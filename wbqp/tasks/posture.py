@@ -13,8 +13,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-import pinocchio as pin
 
+from .. import native
 from ..errors import JointNotFound
 from ..terms import actuated_joints, finite_float, finite_vector, key_error, register
 from .base import Task
@@ -33,8 +33,7 @@ class Posture(Task):
         self.joints = actuated_joints(robot, joints)
         self.dim = len(self.joints)
         self._v = np.array([robot.v_index(j) for j in self.joints], dtype=int)
-        self._S = np.zeros((self.dim, robot.nv))
-        self._S[np.arange(self.dim), self._v] = 1.0
+        self._native = native.module().PostureTask(robot.nv, robot.nq, self._v.tolist())
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
         self.reference = robot.home()
@@ -49,11 +48,22 @@ class Posture(Task):
                 exc.key = "joint_weights"
                 raise exc
             self._weights[self.joints.index(j)] = finite_float(w, "joint_weights", low=0.0)
+        self._native.set_joint_weights(self._weights)
+
+    @property
+    def reference(self) -> np.ndarray:
+        """The reference configuration (nq,), pinocchio order (a copy)."""
+        return self._reference.copy()
+
+    @reference.setter
+    def reference(self, q: np.ndarray) -> None:
+        self._reference = q
+        self._native.set_reference(q)
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: a configuration (nq,), or {joint name: angle [rad]}; ``velocity`` [rad/s] per joint (dim,)."""
         if isinstance(value, Mapping):
-            q = self.reference.copy()
+            q = self.reference
             for j, a in value.items():
                 if j not in self.joints:
                     raise JointNotFound(j, self.joints, context=f"the joints of posture task {self.name!r}")
@@ -68,13 +78,6 @@ class Posture(Task):
                                 f"or a {{joint: angle}} mapping, got {q.shape[0]} entries")
             self.reference = q.copy()
         self._velocity = self._set_velocity(velocity)
-
-    def compute_error(self) -> np.ndarray:
-        robot = self.robot  # q validated by robot.update, the reference by set_target
-        return pin.difference(robot.model, robot.q, self.reference)[self._v]
-
-    def compute_jacobian(self) -> np.ndarray:
-        return self._S
 
     def row_weights(self) -> np.ndarray | None:
         w = self._weights[self.indices]

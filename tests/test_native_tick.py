@@ -1,0 +1,273 @@
+"""The compiled tick (wbqp/cpp/kinematics.cpp, terms.cpp, core.cpp) against the Python oracle.
+
+* the core's copy of the model against pinocchio's Python bindings;
+* every compiled term's rows against the oracle's (tests/oracle.py) at seeded random
+  configurations;
+* whole runs: for the shipped stack files, 2000 ticks with moving targets, the controller's
+  q̇ against the oracle controller's at the same configurations, within 1e-9; the conflict
+  variant, joints on their limits and online changes included;
+* a user's Python term merged into the compiled solve; determinism; errors by name.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import wbqp
+from wbqp import constraints, tasks
+from wbqp.terms import registered
+
+from .oracle import Oracle, OracleController
+
+TOL = 1e-9  # rad/s, m/s: the compiled q̇ against the oracle's
+
+
+def _compiled(ctrl) -> bool:
+    return ctrl._tick is not None and ctrl._tick.ready()
+
+
+# ---------------------------------------------------------------------- the model's copy
+@pytest.mark.parametrize("floating", [True, False])
+def test_the_core_copies_the_model(floating):
+    robot = wbqp.load_robot("centauro", floating=floating)
+    k = robot.native_kinematics()
+    rng = np.random.default_rng(11)
+    worst = 0.0
+    for _ in range(5):
+        q = robot.random_configuration(rng)
+        robot.update(q)
+        k.update(q)
+        for f in range(robot.model.nframes):
+            J = pin.getFrameJacobian(robot.model, robot.data, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            worst = max(worst, np.abs(k.translation(f) - robot.data.oMf[f].translation).max(),
+                        np.abs(k.rotation(f) - robot.data.oMf[f].rotation).max(), np.abs(k.frame_jacobian(f) - J).max())
+        worst = max(worst, np.abs(k.com() - robot.com()).max(), np.abs(k.com_jacobian() - robot.com_jacobian()).max())
+    assert worst < 1e-12
+
+
+# ---------------------------------------------------------------------- the terms' rows
+
+
+def _compiled_examples(robot):
+    for name, cls in registered().items():
+        for term in cls.examples(robot):
+            if term._native is not None:
+                yield name, term
+
+
+def test_every_compiled_term_writes_the_oracles_rows(robot):
+    rng = np.random.default_rng(5)
+    oracle = Oracle(robot)
+    seen = set()
+    for name, term in _compiled_examples(robot):
+        seen.add(name)
+        for i in range(6):
+            q = robot.random_configuration(rng, spread=0.5)
+            robot.update(q)
+            if i == 3 and isinstance(term, tasks.Task) and term.kind == "task" and not isinstance(term, tasks.Posture):
+                term.set_indices(list(range(term.dim))[::2])  # a row selection, mid-run
+            if i == 4 and isinstance(term, tasks.Task):
+                term.set_joints(disabled_joints=[robot.actuated_joint_names[0]])
+            term.compute(1e-3)
+            _, rows = oracle.rows(term)
+            mine = (term.A, term.b) if len(rows) == 2 else (term.C, term.lower, term.upper)
+            for a, b in zip(mine, rows):
+                assert a.shape == b.shape, f"{term!r}: shapes {a.shape} vs {b.shape}"
+                assert np.abs(a - b).max(initial=0.0) < 1e-12, f"{term!r} at config {i}: rows differ"
+    assert {"Frame", "Pelvis", "CoM", "Posture", "JointVelocity", "Contact", "RollingContact", "Camber",
+            "JointPositionLimits", "JointVelocityLimits"} <= seen
+
+
+# ---------------------------------------------------------------------- whole runs
+def _pair(robot, stack_file):
+    a = wbqp.load_stack(stack_file, robot)
+    b = wbqp.load_stack(stack_file, robot)
+    return a, b, wbqp.IKController(robot, a), OracleController(robot, b, a.dt or 1e-3)
+
+
+def _moving_targets(stacks, t, k, q0_terms):
+    """The same moving targets on each stack: CoM on a 3 cm circle, pelvis and hands on sines."""
+    w = 2 * np.pi * 0.5
+    for s in stacks:
+        for term in s.tasks():
+            base = q0_terms.get(term.name)
+            if base is None:
+                continue
+            if isinstance(term, tasks.CoM):
+                term.set_target(base + 0.03 * np.array([np.sin(w * t), 1 - np.cos(w * t), 0.0]),
+                                0.03 * w * np.array([np.cos(w * t), np.sin(w * t), 0.0]))
+            elif isinstance(term, tasks.Frame) and term.position:
+                p = base + 0.02 * np.array([0.0, np.sin(w * t), np.sin(w * t)])
+                v = 0.02 * w * np.cos(w * t) * np.array([0.0, 1.0, 1.0])
+                term.set_target(p, np.concatenate([v, np.zeros(3)]) if term.dim == 6 else v)
+
+
+def _run(robot, stack_file, ticks, change=None, q=None):
+    a, b, ctrl, oracle = _pair(robot, stack_file)
+    assert _compiled(ctrl), f"{stack_file} does not run on the compiled tick"
+    q = robot.home() if q is None else q
+    worst, bases = 0.0, {}
+    for k in range(ticks):
+        t = k * ctrl.dt
+        if k == 1:  # the targets held at the first tick are the base of the moving ones
+            bases = {term.name: (term.target.copy() if isinstance(term, tasks.CoM) else term.p_des.copy())
+                     for term in a.tasks() if isinstance(term, (tasks.CoM, tasks.Frame)) and term.active
+                     and (isinstance(term, tasks.CoM) or term.position)}
+        if k >= 1:
+            _moving_targets((a, b), t, k, bases)
+        if change is not None:
+            change(k, a, b)
+        x, q_next = ctrl.step(q, t)
+        xo, _ = oracle.step(q, t)
+        worst = max(worst, float(np.abs(x - xo).max()))
+        q = q_next
+    return worst, ctrl
+
+
+@pytest.mark.parametrize("stack_file", ["bench_reference", "bench_reference_conflict", "centauro_balance"])
+def test_the_compiled_tick_equals_the_oracle_over_2000_ticks(robot, stack_file):
+    worst, _ = _run(robot, stack_file, 2000)
+    assert worst < TOL, f"{stack_file}: max |q̇ − q̇_oracle| = {worst:.3g}"
+
+
+def test_the_compiled_tick_with_joints_on_their_limits(robot):
+    """arm1's task off and the posture driving its joints 0.5 rad past their upper limits: the limits bind."""
+    a, b, ctrl, oracle = _pair(robot, "bench_reference")
+    limits = a.task("joint_limits")
+    ref = {j: float(hi) + 0.5 for j, hi in zip(limits.joints, limits.q_max) if j.startswith("j_arm1")}
+    for s in (a, b):
+        s.task("arm1").active = False
+        s.task("posture").set_target(ref)
+        s.task("posture").gain = 5.0
+    q, worst, paths = robot.home(), 0.0, set()
+    for _ in range(1500):
+        x, q_next = ctrl.step(q)
+        paths.add(ctrl.report().info["path"])
+        worst = max(worst, float(np.abs(x - oracle.step(q, ctrl.t)[0]).max()))
+        q = q_next
+    assert (limits.margins() < 1e-6).sum() >= len(ref) - 1 and "active-set" in paths
+    assert worst < TOL
+
+
+def test_online_changes_apply_at_the_next_tick(robot):
+    """Gains, weights, indices, damping, moving, deactivating, removing and adding terms, contact switches."""
+    def change(k, a, b):
+        for s in (a, b):
+            if k == 100:
+                s.task("arm1").gain = 5.0
+                s.set_weight("arm2", 0.5)
+            if k == 200:
+                s.task("pelvis").set_indices([2, 3, 4])
+                s.set_damping(2, 0.01)
+            if k == 300:
+                s.move("arm2", 3)
+                s.task("com").active = False
+            if k == 400:
+                s.task("com").active = True
+                arm = s.remove("arm1")
+                s.add(tasks.Frame(s.robot, "arm1_8", name="arm1_again", gain=10.0), level=2)
+                del arm
+            if k == 500:
+                s.task("contacts").remove_wheel(4)
+            if k == 600:
+                s.task("contacts").add_wheel(4)
+                s.task("posture").set_target({"knee_pitch_1": 0.3})
+
+    worst, ctrl = _run(robot, "bench_reference", 700, change)
+    assert worst < TOL
+    assert "arm1_again" in [t.name for t in ctrl.report().terms]
+
+
+class _Height(tasks.Task):
+    """A user's task in Python: the pelvis height, e = z_des − z [m]."""
+
+    dim, unit = 1, "m"
+
+    def __init__(self, robot, z, **kw):
+        super().__init__(robot, "height", **kw)
+        self.z = z
+
+    def compute_error(self):
+        return np.array([self.z - self.robot.frame_position("pelvis")[2]])
+
+    def compute_jacobian(self):
+        return self.robot.frame_jacobian("pelvis")[2:3]
+
+
+def test_a_python_term_is_merged_into_the_compiled_solve(robot):
+    def build():
+        s = wbqp.load_stack("bench_reference", robot)
+        s.task("pelvis").set_indices([3, 4, 5])
+        s.add(_Height(robot, robot.frame_position("pelvis", robot.home())[2] - 0.05, gain=10.0), level=1)
+        return s
+
+    a, b = build(), build()
+    ctrl, oracle = wbqp.IKController(robot, a), OracleController(robot, b, 1e-3)
+    assert _compiled(ctrl) and len(ctrl._tick.external) == 1
+    q, worst = robot.home(), 0.0
+    for _ in range(600):  # 6 time constants of the height's gain
+        x, q_next = ctrl.step(q)
+        robot.update(q)
+        b.task("height").compute(1e-3)  # the oracle takes the Python term's rows as they are
+        worst = max(worst, float(np.abs(x - _solve_with(oracle, b, q, ctrl.t)).max()))
+        q = q_next
+    assert worst < TOL
+    assert abs(robot.frame_position("pelvis", q)[2] - b.task("height").z) < 1e-3
+
+
+def _solve_with(oracle, stack, q, t):
+    rows = oracle.oracle.rows
+    oracle.oracle.rows = lambda term: ((None, (term.A, term.b)) if isinstance(term, _Height) else rows(term))
+    try:
+        return oracle.step(q, t)[0]
+    finally:
+        oracle.oracle.rows = rows
+
+
+def test_the_compiled_tick_is_deterministic(robot):
+    runs = []
+    for _ in range(2):
+        stack = wbqp.load_stack("bench_reference_conflict", robot)
+        ctrl = wbqp.IKController(robot, stack)
+        q, xs = robot.home(), []
+        for _ in range(200):
+            x, q = ctrl.step(q)
+            xs.append(x)
+        runs.append(np.array(xs))
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_out_arrays_and_input_checks(robot):
+    stack = wbqp.load_stack("bench_reference", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    qd, qn = np.zeros(robot.nv), np.zeros(robot.nq)
+    out = ctrl.step(robot.home(), out=(qd, qn))
+    assert out[0] is qd and out[1] is qn and np.isfinite(qn).all()
+    x2, q2 = wbqp.IKController(robot, wbqp.load_stack("bench_reference", robot)).step(list(robot.home()))
+    assert np.array_equal(x2, qd) and np.array_equal(q2, qn)
+    bad = robot.home()
+    bad[9] = np.nan
+    with pytest.raises(wbqp.InvalidInput, match="non-finite entries at"):
+        ctrl.step(bad)
+    with pytest.raises(wbqp.InvalidInput, match="shape"):
+        ctrl.step(robot.home()[:-1])
+    with pytest.raises(wbqp.InvalidInput, match="out must be"):
+        ctrl.step(robot.home(), out=(np.zeros(3), qn))
+    stack.task("arm1").gain = 2000.0
+    with pytest.raises(wbqp.InvalidInput, match="arm1: gain 2000 1/s"):
+        ctrl.step(robot.home())
+
+
+def test_a_failed_solve_degrades_and_says_so(robot, caplog):
+    stack = wbqp.load_stack("bench_reference", robot)
+    stack.add_constraint(constraints.JointVelocityLimits(robot, name="frozen", scale=1e-9))
+    stack.add_constraint(_Height(robot, 0.0, gain=10.0))  # a height far away, at zero velocity: infeasible
+    ctrl = wbqp.IKController(robot, stack)
+    with caplog.at_level(logging.WARNING):
+        x, q_next = ctrl.step(robot.home())
+    assert np.all(x == 0) and np.array_equal(q_next, robot.home())
+    assert set(ctrl.report().status.values()) == {"failed"} and "holding the configuration" in caplog.text
