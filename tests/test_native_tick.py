@@ -18,6 +18,7 @@ import pinocchio as pin
 import pytest
 
 import wbqp
+import wbqp._paths
 from wbqp import constraints, tasks
 from wbqp.terms import registered
 
@@ -74,12 +75,36 @@ def test_every_compiled_term_writes_the_oracles_rows(robot):
                 term.set_joints(disabled_joints=[robot.actuated_joint_names[0]])
             term.compute(1e-3)
             _, rows = oracle.rows(term)
+            if isinstance(term, constraints.CoMSupportPolygon):  # the same hull from another first vertex
+                shift = list(oracle.state[term]["order"]).index(term._native.order[0])
+                rows = tuple(np.roll(r, -shift, axis=0) for r in rows)
             mine = (term.A, term.b) if len(rows) == 2 else (term.C, term.lower, term.upper)
             for a, b in zip(mine, rows):
                 assert a.shape == b.shape, f"{term!r}: shapes {a.shape} vs {b.shape}"
-                assert np.abs(a - b).max(initial=0.0) < 1e-12, f"{term!r} at config {i}: rows differ"
-    assert {"Frame", "Pelvis", "CoM", "Posture", "JointVelocity", "Contact", "RollingContact", "Camber",
-            "JointPositionLimits", "JointVelocityLimits"} <= seen
+                same_inf = np.array_equal(a[np.isinf(a)], b[np.isinf(a)]) and np.isinf(b).sum() == np.isinf(a).sum()
+                finite = np.isfinite(a)
+                assert same_inf and np.abs(a[finite] - b[finite]).max(initial=0.0) < 1e-12, \
+                    f"{term!r} at config {i}: rows differ"
+    assert seen == set(registered()), f"types without a compiled twin: {set(registered()) - seen}"
+
+
+def test_the_compiled_steering_angles_are_the_oracles():
+    """wbqp.control.steering_angles (the core's) against the Python of eq. 27–29, limits and dead zone included."""
+    from .oracle import steering_angles as oracle_angles
+
+    rng = np.random.default_rng(29)
+    for _ in range(2000):
+        n = int(rng.integers(1, 6))
+        pts = rng.normal(scale=0.4, size=(n, 2))
+        twist = rng.normal(size=3) * rng.choice([0.0, 1e-4, 1.0], size=3)
+        cur = rng.uniform(-4, 4, size=n) if rng.random() < 0.8 else None
+        lo = rng.uniform(-3, 1, size=n)
+        lim = np.column_stack([lo, lo + rng.uniform(0, 3, size=n)]) if rng.random() < 0.7 else None
+        rel = rng.normal(scale=0.05, size=(n, 2)) if rng.random() < 0.5 else None
+        dz = float(rng.choice([0.0, 0.01]))
+        mine = wbqp.control.steering_angles(twist, pts, current=cur, limits=lim, relative_velocity=rel, dead_zone=dz)
+        theirs = oracle_angles(twist, pts, current=cur, limits=lim, relative_velocity=rel, dead_zone=dz)
+        assert np.array_equal(mine, theirs), (twist, pts, cur, lim, rel, dz)
 
 
 # ---------------------------------------------------------------------- whole runs
@@ -128,10 +153,46 @@ def _run(robot, stack_file, ticks, change=None, q=None):
     return worst, ctrl
 
 
-@pytest.mark.parametrize("stack_file", ["bench_reference", "bench_reference_conflict", "centauro_balance"])
+STACK_FILES = sorted(wbqp._paths.available_stacks())
+
+
+def test_every_shipped_stack_file_is_run_below():
+    assert STACK_FILES == ["bench_reference", "bench_reference_conflict", "centauro_balance", "centauro_pelvis",
+                           "centauro_wheeled"]
+
+
+@pytest.mark.parametrize("stack_file", ["bench_reference", "bench_reference_conflict", "centauro_balance",
+                                        "centauro_pelvis"])
 def test_the_compiled_tick_equals_the_oracle_over_2000_ticks(robot, stack_file):
     worst, _ = _run(robot, stack_file, 2000)
     assert worst < TOL, f"{stack_file}: max |q̇ − q̇_oracle| = {worst:.3g}"
+
+
+def test_the_wheeled_stack_while_driving(robot):
+    """centauro_wheeled: the pelvis driven forward at 0.3 m/s while turning at 0.2 rad/s (the wheels steer and roll)."""
+    a, b, ctrl, oracle = _pair(robot, "centauro_wheeled")
+    q = robot.home()
+    start = robot.frame_placement("pelvis", q)
+    v, w = 0.3, 0.2
+    worst, steered = 0.0, 0.0
+    for k in range(2000):
+        t = k * ctrl.dt
+        ramp = min(1.0, t / 0.5)  # speed up over 0.5 s
+        yaw = w * ramp * t / 2 if t < 0.5 else w * (t - 0.25)
+        dist = v * ramp * t / 2 if t < 0.5 else v * (t - 0.25)
+        target = start.copy()
+        target.rotation = start.rotation @ pin.utils.rpyToMatrix(0.0, 0.0, yaw)
+        target.translation = start.translation + dist * np.array([np.cos(yaw / 2), np.sin(yaw / 2), 0.0])
+        twist = np.array([v * ramp * np.cos(yaw), v * ramp * np.sin(yaw), 0.0, 0.0, 0.0, w * ramp])
+        for s in (a, b):
+            s.task("pelvis").set_target(target, twist)
+        x, q_next = ctrl.step(q, t)
+        worst = max(worst, float(np.abs(x - oracle.step(q, t)[0]).max()))
+        steered = max(steered, float(np.abs(a.task("steering").heading).max()))
+        q = q_next
+    travelled = np.linalg.norm(robot.frame_position("pelvis", q)[:2] - start.translation[:2])
+    assert travelled > 0.4 and steered > 0.05  # it drove, and its wheels steered
+    assert worst < TOL, f"max |q̇ − q̇_oracle| = {worst:.3g}"
 
 
 def test_the_compiled_tick_with_joints_on_their_limits(robot):

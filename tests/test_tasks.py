@@ -83,7 +83,7 @@ def test_every_type_without_error_says_what_its_rows_are(robot):
         d = rng.normal(size=robot.nv)
         for i, w in enumerate(rc.wheels):
             Jc = robot.contact_jacobian(q, w.wheel, rc.normal)
-            assert np.abs(rc.A[3 * i : 3 * i + 2] - rc._T @ Jc).max() < 1e-12
+            assert np.abs(rc.A[3 * i : 3 * i + 2] - rc.plane @ Jc).max() < 1e-12
             assert rc.b[3 * i] == rc.b[3 * i + 1] == 0.0
         e = []
         for s in (1.0, -1.0):
@@ -114,14 +114,14 @@ def _target_like(robot, term):
 
 
 def test_orientation_error_is_eq19_with_the_short_path(robot):
-    from wbqp.tasks import _kinematics as kin
+    orientation_error = wbqp.native.module().orientation_error  # the compiled terms' (wbqp/cpp/terms.cpp)
 
     for theta in (0.3, 2.0, 3.0):
         R_des = pin.utils.rpyToMatrix(0.0, 0.0, theta)
-        e, w = kin.orientation_error(R_des, np.eye(3))
+        e, w = orientation_error(R_des, np.eye(3))
         assert np.allclose(e, [0, 0, np.sin(theta / 2)]) and np.isclose(w, np.cos(theta / 2))
     # past π the short path turns the other way
-    e, w = kin.orientation_error(pin.utils.rpyToMatrix(0.0, 0.0, 3.5), np.eye(3))
+    e, w = orientation_error(pin.utils.rpyToMatrix(0.0, 0.0, 3.5), np.eye(3))
     assert e[2] < 0 and w > 0 and np.isclose(2 * np.arcsin(np.linalg.norm(e)), 2 * np.pi - 3.5)
 
 
@@ -283,16 +283,18 @@ def test_trajectory_and_targets_are_checked(robot):
 
 
 def test_orientation_error_equals_eq19_term_by_term(rng):
-    from wbqp.tasks import _kinematics as kin
+    def quaternion(R):
+        x, y, z, w = pin.Quaternion(R).coeffs()
+        return np.array([w, x, y, z])
 
     for _ in range(50):
         R_des, R = pin.exp3(rng.normal(size=3) * 1.5), pin.exp3(rng.normal(size=3) * 1.5)
-        (wd, *vd), (w, *v) = kin.quaternion(R_des), kin.quaternion(R)
+        (wd, *vd), (w, *v) = quaternion(R_des), quaternion(R)
         vd, v = np.array(vd), np.array(v)
         if wd * w + vd @ v < 0:  # the short path: flip ρ
             w, v = -w, -v
         e19 = w * vd - wd * v - np.cross(vd, v)
-        e, w_e = kin.orientation_error(R_des, R)
+        e, w_e = wbqp.native.module().orientation_error(R_des, R)
         np.testing.assert_allclose(e, e19, atol=1e-12)
         assert np.isclose(w_e, wd * w + vd @ v) and w_e >= 0
 

@@ -223,6 +223,8 @@ class IKController:
         if code == codes["BAD_Q"]:
             self.robot._check_q(q)  # raises, naming the entries
         term = tick.plan_terms[tick.core.bad_term]
+        if code == codes["TERM_FAILED"]:
+            raise InvalidInput(term._failure_message(term._native.failure))
         if code == codes["BAD_GAIN"]:
             raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {self.dt:g} s gives gain·dt "
                                f"= {term.max_gain * self.dt:.3g} > 1, which overshoots; lower the gain or dt")

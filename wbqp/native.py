@@ -112,19 +112,19 @@ class Tick:
                 twin = m.ExternalTerm()
                 external.append((term, twin))
             core.add(twin, level, weight)
-        # a built-in type not yet compiled reads other terms' state of this tick: the Python path
-        self.usable = not any(t._native is None and type(t).__module__.startswith("wbqp.") for t, _, _ in terms)
         self.plan_terms = [t for t, _, _ in terms]
+        for term in self.plan_terms:
+            term._bind()
         self.twins = [t._native for t in self.plan_terms]  # kept alive while the core points at them
         self.external = external
         self.following = [t for t in self.plan_terms if t._native is not None and t._trajectory is not None]
         self.version = stack._version
 
     def ready(self) -> bool:
-        """Whether the stack as it is now runs on the compiled tick (re-planned when it changed)."""
+        """Re-plan if the stack changed; True (every stack runs on the compiled tick)."""
         if self.version != self.stack._version:
             self.replan()
-        return self.usable
+        return True
 
     def step(self, q, t: float, dt: float, x: np.ndarray, q_next: np.ndarray) -> int:
         """Sample the trajectories, compute the Python terms' rows, then the compiled tick; its code

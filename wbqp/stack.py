@@ -278,12 +278,13 @@ class Stack:
         layout (the active terms and their row counts) stays the same; they are valid
         until the next call.
         """
-        for term in self._terms.values():
-            if term.active:
-                if term.max_gain * dt > 1.0 + 1e-12:
-                    raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
-                                       f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
-                term.compute(dt, t)
+        active = [term for term in self._terms.values() if term.active]
+        for term in active:
+            if term.max_gain * dt > 1.0 + 1e-12:
+                raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
+                                   f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
+        for term in sorted(active, key=lambda term: term._late):  # the terms reading others' state last
+            term.compute(dt, t)
         groups = [[term for term in lvl if term.active] for lvl in self._levels]
         groups.append([term for term in self._hard if term.active])
         # the layout: each term's group and the shapes it wrote (and its row selection, which

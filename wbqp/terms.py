@@ -141,6 +141,8 @@ class Term:
     #: The compiled twin (a ``wbqp._core`` term) that computes a built-in type's rows, created by its
     #: constructor; None for a term whose rows are computed in Python (a user's subclass).
     _native = None
+    #: Computed after the other terms of a tick (it reads their state of the same tick: Steering).
+    _late: ClassVar[bool] = False
 
     def __init__(self, robot, name: str | None = None, *, active: bool = True):
         self.robot = robot
@@ -173,6 +175,17 @@ class Term:
         """The term's place in a compiled tick changed (activation, its twin replaced): its stack re-plans."""
         if self._stack is not None:
             self._stack._version += 1
+
+    def _bind(self) -> None:
+        """Resolve the names of other terms this term reads (a Steering task's sources); re-done per plan."""
+
+    def _failure_message(self, failure: str) -> str:
+        """The error for a compiled twin's failure code (its rows could not be written this tick)."""
+        return f"{self.name}: its rows could not be computed this tick ({failure})"
+
+    def _raise_failure(self) -> None:
+        if self._native.failure:
+            raise InvalidInput(self._failure_message(self._native.failure))
 
     def _last_rows(self):
         """(A, b, C, lower, upper) of the last tick (None where the term has no such rows)."""

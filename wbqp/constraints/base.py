@@ -84,6 +84,7 @@ class Constraint(Term):
             self._follow(t)
         if self._native is not None:  # a built-in type: its compiled twin writes the rows
             self._native.compute(self.robot.native_kinematics(), dt, t)
+            self._raise_failure()
             return
         g = self.compute_value()
         self.value = g

@@ -58,7 +58,6 @@ class Contact(Task):
         self.robot = robot
         self.wheels: list = []
         self.normal = kin.unit_normal(normal)
-        self._T = kin.plane_basis(self.normal)
         self._set_wheels(wheel_specs(robot, wheels))
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
@@ -126,7 +125,6 @@ class Contact(Task):
         n = kin.unit_normal(normal)
         self._native.set_normal(n)  # moves the anchored points: p_ref ← p_ref + r·(n_old − n_new)
         self.normal = n
-        self._T = kin.plane_basis(n)
 
     def set_target(self, value, velocity=None) -> None:
         """``value``: the contact points [m, world], (f, 3) or (3f,), wheels in order (orientations are kept).
@@ -139,6 +137,11 @@ class Contact(Task):
         pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name).reshape(f, 3)
         for i, p in enumerate(pts):
             self._native.set_anchor(i, p)
+
+    @property
+    def plane(self) -> np.ndarray:
+        """(2, 3): the orthonormal basis (t_a, t_b) of the ground plane the rows ta, tb use, t_a × t_b = n."""
+        return self._native.plane()
 
     def contact_points(self) -> np.ndarray:
         """The anchored contact points (f, 3) [m, world] (NaN for a wheel not anchored yet)."""

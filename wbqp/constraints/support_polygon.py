@@ -15,8 +15,8 @@ the motion of the hull itself (zero while the contacts hold):
     ∂g_e/∂q = n_eᵀ(J_c − J_a) + (c − a_e)ᵀ (I − n_e n_eᵀ) P (J_b − J_a) / ‖b_e − a_e‖,
 
 P = [[0, 1], [−1, 0]] (n_e = P(b_e − a_e)/‖b_e − a_e‖), J the xy rows of the CoM and wheel
-Jacobians. The hull's vertex order is kept between ticks and recomputed (scipy's
-ConvexHull) only when it stops being convex or a point leaves it. The wheels that make the
+Jacobians. The hull's vertex order is kept between ticks and recomputed (Andrew's monotone
+chain, in the compiled core) only when it stops being convex or a point leaves it. The wheels that make the
 polygon are :meth:`CoMSupportPolygon.set_wheels`'s (default all); this term does not follow
 a :class:`~wbqp.constraints.Contact` by itself: when a leg is lifted, update both.
 """
@@ -26,16 +26,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
-from scipy.spatial import ConvexHull, QhullError
-
+from .. import native
 from ..errors import InvalidInput
 from ..tasks.wheel_footprint import wheel_specs
 from ..terms import finite_float, register
 from .base import Constraint
-
-_P = np.array([[0.0, 1.0], [-1.0, 0.0]])
-
 
 @register
 class CoMSupportPolygon(Constraint):
@@ -46,8 +41,8 @@ class CoMSupportPolygon(Constraint):
     def __init__(self, robot, name: str | None = "support_polygon", *, wheels: Sequence[str] | None = None,
                  margin: float = 0.05, gain: float = 20.0, active: bool = True):
         super().__init__(robot, name, gain=gain, active=active)
-        self.set_wheels(wheels)
         self.margin = finite_float(margin, "margin", low=0.0)
+        self.set_wheels(wheels)
 
     def set_wheels(self, wheels: Sequence[str] | None) -> None:
         """The wheels whose contacts make the polygon (None: all), e.g. after ``Contact.remove_wheel``."""
@@ -56,66 +51,50 @@ class CoMSupportPolygon(Constraint):
             raise InvalidInput(f"{self.name}: a support polygon needs at least 3 wheels, got {[w.wheel for w in specs]}")
         self.wheels = specs
         self._fids = [self.robot.frame_id(w.wheel) for w in specs]
-        self._order = None
-        self._pts = np.zeros((len(specs), 2))
+        self._native = native.module().SupportPolygon(self.robot.nv, self._fids)
+        self._native.set_gain(self._gain)
+        self._native.set_margin(self._margin)
+        self._changed()
+
+    @property
+    def margin(self) -> float:
+        """[m]: how far inside the polygon the CoM's projection is kept."""
+        return self._margin
+
+    @margin.setter
+    def margin(self, value: float) -> None:
+        self._margin = finite_float(value, "margin", low=0.0)
+        if self._native is not None:
+            self._native.set_margin(self._margin)
 
     def _points(self) -> np.ndarray:
-        for i, f in enumerate(self._fids):
-            self._pts[i] = self.robot.data.oMf[f].translation[:2]
-        return self._pts
-
-    def _hull_order(self, pts: np.ndarray) -> np.ndarray:
-        order = self._order
-        if order is not None:
-            V = pts[order]
-            d = np.roll(V, -1, axis=0) - V
-            turns = d[:, 0] * np.roll(d, -1, axis=0)[:, 1] - d[:, 1] * np.roll(d, -1, axis=0)[:, 0]
-            n = d @ _P.T
-            # still convex, and every point inside every edge (the vertices lie on theirs)
-            inside = (pts @ n.T) - np.einsum("ij,ij->i", n, V) <= 1e-12 * (1 + np.abs(pts).max())
-            if (turns > 0).all() and inside.all():
-                return order
-        try:
-            order = ConvexHull(pts).vertices
-        except QhullError:
-            raise InvalidInput(f"{self.name}: the contact points are collinear, there is no support polygon: "
-                               f"{pts.tolist()}") from None
-        self._order = order
-        return order
+        return np.array([self.robot.frame_position(w.wheel)[:2] for w in self.wheels])
 
     def polygon(self) -> np.ndarray:
         """The support polygon's vertices (k, 2) [m, world], counter-clockwise."""
         pts = self._points()
-        return pts[self._hull_order(pts)].copy()
+        order = self._native.order or self._native.hull(pts)
+        if order is None:
+            raise InvalidInput(self._failure_message("collinear"))
+        return pts[order]
 
     def compute_value(self) -> np.ndarray:
-        pts = self._points()
-        order = self._hull_order(pts)
-        a = pts[order]
-        d = np.roll(a, -1, axis=0) - a
-        length = np.linalg.norm(d, axis=1)
-        self._n = (d @ _P.T) / length[:, None]
-        self._edges = (order, np.roll(order, -1), length)
-        c = self.robot.com()[:2]
-        return np.einsum("ij,ij->i", self._n, c - a)
+        self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+        self._raise_failure()
+        return self._native.value
 
     def compute_jacobian(self) -> np.ndarray:
-        robot = self.robot
-        order, nxt, length = self._edges
-        Jc = robot.com_jacobian()[:2]
-        Jw = [pin.getFrameJacobian(robot.model, robot.data, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:2] for f in self._fids]
-        c = robot.com()[:2]
-        rows = np.empty((len(order), robot.nv))
-        for e, (i, j) in enumerate(zip(order, nxt)):
-            n = self._n[e]
-            r = c - self._pts[i]
-            proj = r - n * (n @ r)  # (I − n nᵀ) r
-            rows[e] = n @ (Jc - Jw[i]) + (proj @ _P) @ (Jw[j] - Jw[i]) / length[e]
-        return rows
+        self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+        self._raise_failure()
+        return np.array(self._native.C)
 
     def bounds(self):
-        m = len(self._edges[0])
+        m = len(self._native.value)
         return np.full(m, -np.inf), np.full(m, -self.margin)
+
+    def _failure_message(self, failure: str) -> str:
+        return (f"{self.name}: the contact points are collinear, there is no support polygon: "
+                f"{self._points().tolist()}")
 
     def describe(self) -> str:
         return f"CoMSupportPolygon(margin={self.margin:g} m)"

@@ -39,13 +39,16 @@ wheel exactly at the ICR) its direction is undefined; its angle then holds at ``
 
 Written here rather than taken from a library: the geometry is a few lines, and the known
 steering libraries (ROS 2 ``steering_controllers_library``) are C++ controllers for fixed
-wheel layouts that do not take a moving footprint or joint-limit-aware flips.
+wheel layouts that do not take a moving footprint or joint-limit-aware flips. The
+computation itself is the compiled core's (``steering_angles`` in wbqp/cpp/terms.cpp, which
+the Steering task runs every tick); this module checks the arguments and calls it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .. import native
 from ..errors import InvalidInput
 from ..terms import finite_array, finite_float
 
@@ -100,38 +103,13 @@ def steering_angles(twist, contact_points_xy, current=None, limits=None, *, rela
     if lim is not None and np.any(lim[:, 0] > lim[:, 1]):
         raise InvalidInput(f"limits must be (lower, upper) pairs with lower ≤ upper, got {lim.tolist()}")
 
-    c = icr((vx, vy, w))
-    if c is not None and np.hypot(*c) <= ICR_MAX:  # eq. 27: perpendicular to the radius from the ICR
-        v = np.column_stack([-w * (p[:, 1] - c[1]), w * (p[:, 0] - c[0])])
-    else:  # eq. 28, sign corrected (module docstring)
-        v = np.column_stack([vx - w * p[:, 1], vy + w * p[:, 0]])
-    if relative_velocity is not None:
-        v += finite_array(relative_velocity, "relative_velocity", ((n, 2),))
-    speed = np.hypot(v[:, 0], v[:, 1])
-    beta = np.arctan2(v[:, 1], v[:, 0])
-    travel = float(np.arctan2(vy, vx)) if (vx or vy) else 0.0
-    beta = travel + wrap(beta - travel)  # one branch for all wheels
-    held = np.zeros(n) if cur is None else cur
-    out = np.where(speed > dead_zone, beta, held)
-    for i in np.flatnonzero(speed > dead_zone):
-        out[i] = _best_flip(beta[i], None if cur is None else cur[i], None if lim is None else lim[i])
-    return out
+    rel = None if relative_velocity is None else finite_array(relative_velocity, "relative_velocity", ((n, 2),))
+    return native.module().steering_angles(np.array([vx, vy, w]), p, _EMPTY2 if rel is None else rel,
+                                           _EMPTY if cur is None else cur, _EMPTY2 if lim is None else lim,
+                                           dead_zone)
 
 
-def _best_flip(beta: float, current: float | None, limits: np.ndarray | None) -> float:
-    """Of β + kπ, the candidate in ``limits`` nearest ``current`` (module docstring)."""
-    ref = beta if current is None else current
-    base = ref + wrap(beta - ref)  # the β + 2kπ nearest ref
-    k = np.arange(-4, 5)
-    cands = base + np.pi * k
-    tie = 1e-9 * np.abs(k)  # equal distances (a quarter turn each way): no flip
-    if limits is not None:
-        inside = (cands >= limits[0]) & (cands <= limits[1])
-        if not inside.any():  # unreachable: the candidate nearest the range
-            gap = np.maximum(limits[0] - cands, cands - limits[1])
-            return float(cands[np.argmin(gap + tie)])
-        cands, tie = cands[inside], tie[inside]
-    return float(cands[np.argmin(np.abs(cands - ref) + tie)])
+_EMPTY, _EMPTY2 = np.zeros(0), np.zeros((0, 2))
 
 
 def _twist(twist) -> tuple[float, float, float]:

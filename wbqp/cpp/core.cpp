@@ -180,7 +180,17 @@ int Core::step(const double* q, double t, double dt, double* x, double* q_next) 
       return kTickBadGain;
     }
   kin_.update(q);
-  for (Entry& en : entries_) en.term->compute(kin_, dt, t);
+  for (int late = 0; late < 2; ++late)  // the terms that read others' state of this tick last
+    for (size_t k = 0; k < entries_.size(); ++k) {
+      Term& term = *entries_[k].term;
+      if (term.late() != static_cast<bool>(late)) continue;
+      term.compute(kin_, dt, t);
+      if (!term.failure.empty()) {
+        bad_term_ = static_cast<int>(k);
+        qn = Eigen::Map<const VectorXd>(q, nq);
+        return kTickTermFailed;
+      }
+    }
   if (layout_changed()) allocate();
   for (size_t g = 0; g < groups_.size(); ++g)
     if (!fill(static_cast<Index>(g))) {

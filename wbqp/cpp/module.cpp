@@ -9,6 +9,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/vector.h>
 
 #include <pinocchio/config.hpp>
@@ -235,7 +236,8 @@ void bind_tick(nb::module_& m) {
       .def_prop_ro("upper", [](const Term& t) { return vec_view(t.upper); }, nb::rv_policy::reference_internal)
       .def_prop_ro("max_gain", &Term::max_gain)
       .def_prop_ro("row_weights", [](const Term& t) { return VectorXd(t.row_weights()); })
-      .def_rw("computed", &Term::computed);
+      .def_rw("computed", &Term::computed)
+      .def_ro("failure", &Term::failure);
   nb::class_<ExternalTerm, Term>(m, "ExternalTerm", "A term whose rows Python computes (set_rows before each tick).")
       .def(nb::init<>())
       .def("set_rows", [](ExternalTerm& t, nb::handle A, nb::handle b, nb::handle C, nb::handle lo, nb::handle hi) {
@@ -277,6 +279,7 @@ void bind_tick(nb::module_& m) {
       .def("set_gains", &Task::set_gains)
       .def("set_mask", &Task::set_mask)
       .def("set_velocity", &Task::set_velocity)
+      .def("evaluate", &Task::evaluate_at, nb::arg("kin"))
       .def_prop_ro("dim", &Task::dim)
       .def_prop_ro("error", [](const Task& t) { return VectorXd(t.error()); })
       .def_prop_ro("jacobian", [](const Task& t) { return rows_view(t.jacobian()); }, nb::rv_policy::reference_internal);
@@ -330,6 +333,67 @@ void bind_tick(nb::module_& m) {
       .def(nb::init<Index, const IndexVector&, const std::vector<Vector3d>&>(), nb::arg("nv"), nb::arg("frames"),
            nb::arg("axes"))
       .def("set_normal", &CamberTask::set_normal);
+  using Points = Eigen::Matrix<double, Eigen::Dynamic, 2>;
+  nb::class_<WheelFootprintTask, Task>(m, "WheelFootprintTask")
+      .def(nb::init<Index, const IndexVector&, Index>(), nb::arg("nv"), nb::arg("frames"), nb::arg("base"))
+      .def("set_target", &WheelFootprintTask::set_target)
+      .def("target", [](const WheelFootprintTask& t) -> nb::object {
+        return t.has_target() ? nb::cast(VectorXd(t.target())) : nb::none();
+      });
+  nb::class_<SupportPolygon, Term>(m, "SupportPolygon")
+      .def(nb::init<Index, const IndexVector&>(), nb::arg("nv"), nb::arg("frames"))
+      .def("set_gain", &SupportPolygon::set_gain)
+      .def("set_margin", &SupportPolygon::set_margin)
+      .def_prop_ro("value", [](const SupportPolygon& t) { return VectorXd(t.value()); })
+      .def_prop_ro("order", [](const SupportPolygon& t) { return t.order(); })
+      .def_static("hull", [](const Points& pts) -> nb::object {
+        std::vector<Index> order;
+        return SupportPolygon::hull(pts, order) ? nb::cast(order) : nb::none();
+      });
+  nb::class_<SteeringTask::Wheel>(m, "SteeringWheel")
+      .def(nb::init<>())
+      .def_rw("frame", &SteeringTask::Wheel::frame)
+      .def_rw("axis", &SteeringTask::Wheel::axis)
+      .def_rw("sign", &SteeringTask::Wheel::sign)
+      .def_rw("steer_v", &SteeringTask::Wheel::steer_v)
+      .def_rw("steer_q", &SteeringTask::Wheel::steer_q)
+      .def_rw("lo", &SteeringTask::Wheel::lo)
+      .def_rw("hi", &SteeringTask::Wheel::hi);
+  nb::class_<SteeringTask, Task>(m, "SteeringTask")
+      .def(nb::init<Index, const std::vector<SteeringTask::Wheel>&, Index, double>(), nb::arg("nv"), nb::arg("wheels"),
+           nb::arg("base"), nb::arg("radius"))
+      .def("set_normal", &SteeringTask::set_normal)
+      .def("set_params", &SteeringTask::set_params)
+      .def("set_twist", &SteeringTask::set_twist)
+      .def("set_twist_source", &SteeringTask::set_twist_source, nb::arg("source").none(), nb::keep_alive<1, 2>())
+      .def("set_footprint_source", &SteeringTask::set_footprint_source, nb::arg("source").none(), nb::arg("index"),
+           nb::keep_alive<1, 2>())
+      .def("set_preview", &SteeringTask::set_preview)
+      .def("set_footprint", &SteeringTask::set_footprint)
+      .def("reset", &SteeringTask::reset)
+      .def("command", [](const SteeringTask& t) -> nb::object {
+        return t.has_command() ? nb::cast(VectorXd(t.command())) : nb::none();
+      })
+      .def("footprint", [](const SteeringTask& t) -> nb::object {
+        return t.has_footprint() ? nb::cast(Points(t.footprint())) : nb::none();
+      })
+      .def_prop_ro("desired", [](const SteeringTask& t) { return VectorXd(t.desired()); })
+      .def_prop_ro("heading", [](const SteeringTask& t) { return VectorXd(t.heading()); })
+      .def_prop_ro("points", [](const SteeringTask& t) { return Points(t.points()); })
+      .def_prop_ro("limits", [](const SteeringTask& t) { return Points(t.limits()); })
+      .def_prop_ro("desired_twist", [](const SteeringTask& t) { return Vector3d(t.desired_twist()); });
+  m.def("wrap_angle", &wrap_angle);
+  m.def("orientation_error", [](const Matrix3d& R_des, const Matrix3d& R) {
+    Vector3d e;
+    const double we = orientation_error(R_des, R, e);
+    return std::make_pair(e, we);
+  }, "Report eq. 19 with the short-path sign: (e, w_e) of the rotation from R to R_des (the terms' own).");
+  m.def("steering_angles", [](const Vector3d& twist, const Points& points, const Points& relative,
+                              const VectorXd& current, const Points& limits, double dead_zone) {
+    VectorXd out(points.rows());
+    steering_angles(twist, points, relative, current, limits, dead_zone, out);
+    return out;
+  });
   nb::class_<JointLimits, Term>(m, "JointLimits")
       .def(nb::init<Index, const IndexVector&, const IndexVector&, const VectorXd&, const VectorXd&, bool>(),
            nb::arg("nv"), nb::arg("q"), nb::arg("v"), nb::arg("lower"), nb::arg("upper"), nb::arg("velocity"))
@@ -392,6 +456,7 @@ NB_MODULE(WBQP_MODULE, m) {
   tick["BAD_GAIN"] = static_cast<int>(wbqp::kTickBadGain);
   tick["BAD_ROWS"] = static_cast<int>(wbqp::kTickBadRows);
   tick["BAD_Q"] = static_cast<int>(wbqp::kTickBadQ);
+  tick["TERM_FAILED"] = static_cast<int>(wbqp::kTickTermFailed);
   m.attr("TICK") = tick;
   m.attr("OK") = static_cast<int>(wbqp::kOk);
   m.attr("LEVEL_FAILED") = static_cast<int>(wbqp::kLevelFailed);

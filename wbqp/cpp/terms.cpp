@@ -3,27 +3,19 @@
 #include "terms.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace wbqp {
 
 namespace {
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
 inline Matrix3d skew(const Vector3d& v) {
   Matrix3d S;
   S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
   return S;
-}
-
-// Report eq. 19 with the short-path sign: the vector part e and scalar part w_e of the
-// quaternion of R_des Rᵀ, w_e ≥ 0 (wbqp.tasks._kinematics.orientation_error).
-inline double orientation_error(const Matrix3d& R_des, const Matrix3d& R, Vector3d& e) {
-  const Eigen::Quaterniond q(Matrix3d(R_des * R.transpose()));
-  if (q.w() < 0.0) {
-    e = -q.vec();
-    return -q.w();
-  }
-  e = q.vec();
-  return q.w();
 }
 
 // ė = −E ω with E = ½(w_e I + [e]×) (the rate map of the orientation error)
@@ -53,6 +45,16 @@ inline Matrix23d plane_basis(const Vector3d& n) {
   return T;
 }
 }  // namespace
+
+double orientation_error(const Matrix3d& R_des, const Matrix3d& R, Vector3d& e) {
+  const Eigen::Quaterniond q(Matrix3d(R_des * R.transpose()));
+  if (q.w() < 0.0) {  // the short path: θ ≤ π
+    e = -q.vec();
+    return -q.w();
+  }
+  e = q.vec();
+  return q.w();
+}
 
 // ------------------------------------------------------------------ Task
 Task::Task(Index dim, Index nv) : dim_(dim), nv_(nv), e_(VectorXd::Zero(dim)), J_(RowMatrixXd::Zero(dim, nv)),
@@ -337,6 +339,335 @@ void JointLimits::compute(Kinematics& kin, double, double) {
     lower = gain_ * (lo_ - value_);
     upper = gain_ * (hi_ - value_);
   }
+  computed = true;
+}
+
+}  // namespace wbqp
+
+namespace wbqp {
+
+// ------------------------------------------------------------------ WheelFootprintTask (eq. 24–25)
+WheelFootprintTask::WheelFootprintTask(Index nv, const IndexVector& frames, Index base)
+    : Task(2 * static_cast<Index>(frames.size()), nv), frames_(frames), base_(base),
+      target_(VectorXd::Zero(2 * static_cast<Index>(frames.size()))), Jf_(6, nv), Jb_(6, nv) {}
+
+void WheelFootprintTask::evaluate(Kinematics& kin) {
+  if (base_ >= 0) kin.frame_jacobian(base_, Jb_);
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    kin.frame_jacobian(frames_[i], Jf_);
+    Vector3d p = kin.translation(frames_[i]);
+    const Index k = 2 * static_cast<Index>(i);
+    if (base_ >= 0) {  // the centre relative to the base, in its axes: R_bᵀ(p − p_b), R_bᵀ(J_v − J_v,b + [p − p_b]× J_ω,b)
+      const Matrix3d& Rb = kin.rotation(base_);
+      const Vector3d d = p - kin.translation(base_);
+      p = Rb.transpose() * d;
+      J_.middleRows<2>(k) = (Rb.transpose() * (Jf_.topRows<3>() - Jb_.topRows<3>() + skew(d) * Jb_.bottomRows<3>()))
+                                .topRows<2>();
+    } else {
+      J_.middleRows<2>(k) = Jf_.topRows<2>();
+    }
+    e_.segment<2>(k) = p.head<2>();  // X, for now
+  }
+  if (!has_target_) {  // hold the first tick's footprint
+    target_ = e_;
+    has_target_ = true;
+  }
+  e_ = target_ - e_;
+}
+
+// ------------------------------------------------------------------ SupportPolygon (§2.5)
+SupportPolygon::SupportPolygon(Index nv, const IndexVector& frames)
+    : frames_(frames), pts_(static_cast<Index>(frames.size()), 2), Jw_(frames.size(), Matrix6Xd(6, nv)) {
+  A.resize(0, 0);
+  b.resize(0);
+}
+
+bool SupportPolygon::hull(const Eigen::Matrix<double, Eigen::Dynamic, 2>& pts, std::vector<Index>& order) {
+  // Andrew's monotone chain: the points by (x, y), the lower then the upper chain, counter-clockwise,
+  // collinear points left out (written here: a hull of a few wheels needs no library)
+  const Index m = pts.rows();
+  std::vector<Index> idx(static_cast<size_t>(m));
+  for (Index i = 0; i < m; ++i) idx[static_cast<size_t>(i)] = i;
+  std::sort(idx.begin(), idx.end(), [&](Index a, Index b) {
+    return pts(a, 0) < pts(b, 0) || (pts(a, 0) == pts(b, 0) && pts(a, 1) < pts(b, 1));
+  });
+  auto cross = [&](Index o, Index a, Index b) {
+    return (pts(a, 0) - pts(o, 0)) * (pts(b, 1) - pts(o, 1)) - (pts(a, 1) - pts(o, 1)) * (pts(b, 0) - pts(o, 0));
+  };
+  order.clear();
+  for (int pass = 0; pass < 2; ++pass) {
+    const size_t start = order.size();
+    for (size_t s = 0; s < idx.size(); ++s) {
+      const Index p = pass == 0 ? idx[s] : idx[idx.size() - 1 - s];
+      while (order.size() >= start + 2 && cross(order[order.size() - 2], order.back(), p) <= 0.0) order.pop_back();
+      order.push_back(p);
+    }
+    order.pop_back();  // the last point of a chain starts the other
+  }
+  return order.size() >= 3;
+}
+
+bool SupportPolygon::order_holds() const {
+  // still convex, and every point inside every edge (the vertices lie on theirs)
+  const size_t k = order_.size();
+  const double tol = 1e-12 * (1.0 + pts_.cwiseAbs().maxCoeff());
+  for (size_t e = 0; e < k; ++e) {
+    const Eigen::RowVector2d a = pts_.row(order_[e]), b = pts_.row(order_[(e + 1) % k]), c = pts_.row(order_[(e + 2) % k]);
+    const Eigen::RowVector2d d = b - a, d2 = c - b;
+    if (!(d.x() * d2.y() - d.y() * d2.x() > 0.0)) return false;
+    const Eigen::RowVector2d n(d.y(), -d.x());
+    const double na = n.dot(a);
+    for (Index i = 0; i < pts_.rows(); ++i)
+      if (!(pts_.row(i).dot(n) - na <= tol)) return false;
+  }
+  return true;
+}
+
+void SupportPolygon::compute(Kinematics& kin, double, double) {
+  failure.clear();
+  for (size_t i = 0; i < frames_.size(); ++i) pts_.row(static_cast<Index>(i)) = kin.translation(frames_[i]).head<2>();
+  if (order_.empty() || !order_holds()) {
+    if (!hull(pts_, order_)) {
+      order_.clear();
+      failure = "collinear";
+      return;
+    }
+  }
+  const Index k = static_cast<Index>(order_.size()), nv = static_cast<Index>(Jw_[0].cols());
+  for (size_t i = 0; i < frames_.size(); ++i) kin.frame_jacobian(frames_[i], Jw_[i]);
+  const Eigen::Vector2d c = kin.com().head<2>();
+  const auto Jc = kin.com_jacobian().topRows<2>();
+  if (C.rows() != k) {
+    C.resize(k, nv);
+    lower.resize(k);
+    upper.resize(k);
+    value_.resize(k);
+  }
+  for (Index e = 0; e < k; ++e) {
+    const Index i = order_[static_cast<size_t>(e)], j = order_[static_cast<size_t>((e + 1) % k)];
+    const Eigen::Vector2d a = pts_.row(i).transpose(), d = pts_.row(j).transpose() - a;
+    const double length = d.norm();
+    const Eigen::Vector2d n = Eigen::Vector2d(d.y(), -d.x()) / length;  // P d / ‖d‖, outward
+    const Eigen::Vector2d r = c - a;
+    value_[e] = n.dot(r);
+    const Eigen::Vector2d proj = r - n * n.dot(r);  // (I − n nᵀ) r
+    const Eigen::RowVector2d projP(-proj.y(), proj.x());  // projᵀ P
+    C.row(e) = n.transpose() * (Jc - Jw_[static_cast<size_t>(i)].topRows<2>()) +
+               (projP * (Jw_[static_cast<size_t>(j)].topRows<2>() - Jw_[static_cast<size_t>(i)].topRows<2>())) / length;
+    lower[e] = -kInfinity;
+    upper[e] = gain_ * (-margin_ - value_[e]);
+  }
+  computed = true;
+}
+
+// ------------------------------------------------------------------ steering (eq. 27–29)
+double wrap_angle(double a) {
+  constexpr double kTwoPi = 2.0 * M_PI;
+  double m = std::fmod(a + M_PI, kTwoPi);
+  if (m != 0.0 && m < 0.0) m += kTwoPi;  // Python's float %: the sign of the divisor
+  return m - M_PI;
+}
+
+namespace {
+// Of β + kπ, the candidate inside the limits nearest the current angle (wbqp.control.steering._best_flip)
+double best_flip(double beta, const double* current, const double* limits) {
+  const double ref = current ? *current : beta;
+  const double base = ref + wrap_angle(beta - ref);
+  int best = 0;
+  double best_score = kInfinity;
+  bool any_inside = false;
+  if (limits)
+    for (int k = -4; k <= 4; ++k) {
+      const double c = base + M_PI * k;
+      any_inside = any_inside || (c >= limits[0] && c <= limits[1]);
+    }
+  for (int k = -4; k <= 4; ++k) {
+    const double c = base + M_PI * k, tie = 1e-9 * std::abs(k);
+    double score;
+    if (limits && !any_inside) {
+      score = std::max(limits[0] - c, c - limits[1]) + tie;  // unreachable: the nearest to the range
+    } else {
+      if (limits && !(c >= limits[0] && c <= limits[1])) continue;
+      score = std::abs(c - ref) + tie;
+    }
+    if (score < best_score) {  // the first of equal scores, as numpy's argmin
+      best = k;
+      best_score = score;
+    }
+  }
+  return base + M_PI * best;
+}
+}  // namespace
+
+void steering_angles(const Vector3d& twist, const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& points,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& relative,
+                     const Eigen::Ref<const VectorXd>& current,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& limits, double dead_zone,
+                     Eigen::Ref<VectorXd> out) {
+  constexpr double kIcrMax = 1.0e3;  // m: beyond, eq. 28 instead of the ICR form (eq. 27)
+  const double vx = twist[0], vy = twist[1], w = twist[2];
+  const bool icr = w != 0.0 && std::hypot(-vy / w, vx / w) <= kIcrMax;
+  const double cx = icr ? -vy / w : 0.0, cy = icr ? vx / w : 0.0;
+  const double travel = (vx != 0.0 || vy != 0.0) ? std::atan2(vy, vx) : 0.0;
+  for (Index i = 0; i < points.rows(); ++i) {
+    const double px = points(i, 0), py = points(i, 1);
+    double ux = icr ? -w * (py - cy) : vx - w * py;  // eq. 27 (perpendicular to the ICR radius), else eq. 28
+    double uy = icr ? w * (px - cx) : vy + w * px;
+    if (relative.rows()) {
+      ux += relative(i, 0);
+      uy += relative(i, 1);
+    }
+    const double speed = std::hypot(ux, uy);
+    const double beta = travel + wrap_angle(std::atan2(uy, ux) - travel);  // one branch for all wheels
+    const double* cur = current.size() ? current.data() + i : nullptr;
+    if (speed > dead_zone) {
+      const double lim[2] = {limits.rows() ? limits(i, 0) : 0.0, limits.rows() ? limits(i, 1) : 0.0};
+      out[i] = best_flip(beta, cur, limits.rows() ? lim : nullptr);
+    } else {
+      out[i] = cur ? *cur : 0.0;  // the dead zone: hold
+    }
+  }
+}
+
+SteeringTask::SteeringTask(Index nv, const std::vector<Wheel>& wheels, Index base, double radius)
+    : Task(static_cast<Index>(wheels.size()), nv), wheels_(wheels), base_(base), r_(radius), T_(plane_basis(n_)),
+      Jf_(6, nv) {
+  const Index m = static_cast<Index>(wheels.size());
+  command_.setZero(m);
+  desired_.setZero(m);
+  heading_.setZero(m);
+  step_.setZero(m);
+  points_.setZero(m, 2);
+  footprint_.setZero(m, 2);
+  rel_.setZero(m, 2);
+  limits_.setZero(m, 2);
+  set_gain(10.0);
+}
+
+void SteeringTask::set_normal(const Vector3d& n) {
+  n_ = n;
+  T_ = plane_basis(n);
+}
+
+void SteeringTask::set_params(double rate_limit, double dead_zone, double regulation_gain, double limit_margin,
+                              bool feedback) {
+  rate_limit_ = rate_limit;
+  dead_zone_ = dead_zone;
+  regulation_gain_ = regulation_gain;
+  limit_margin_ = limit_margin;
+  feedback_ = feedback;
+}
+
+void SteeringTask::evaluate(Kinematics& kin) {
+  // ψ_i = atan2(t_b·d, t_a·d) − atan2(t_b·x_b, t_a·x_b), d = s (u × n); J_ψ exact (wbqp/tasks/steering.py)
+  const Vector3d xb = kin.rotation(base_).col(0);
+  const Vector3d xT = xb - n_ * n_.dot(xb);
+  const double nx2 = xT.dot(xT);
+  if (nx2 < 1e-12) {
+    failure = "heading";
+    return;
+  }
+  h_ = xT / std::sqrt(nx2);
+  lat_ = n_.cross(h_);
+  kin.frame_jacobian(base_, Jf_);
+  const Eigen::RowVectorXd row_b = -((n_.cross(xT) / nx2).transpose() * skew(xb)) * Jf_.bottomRows<3>();
+  const double psi_b = std::atan2(T_.row(1).dot(xb), T_.row(0).dot(xb));
+  const Matrix3d skew_n = skew(n_);
+  const Vector3d& ob = kin.translation(base_);
+  for (size_t i = 0; i < wheels_.size(); ++i) {
+    const Wheel& w = wheels_[i];
+    const Vector3d u = kin.rotation(w.frame) * w.axis;
+    const Vector3d d = w.sign * u.cross(n_);
+    const double d2 = d.dot(d);
+    if (d2 < 1e-12) {
+      failure = "spin:" + std::to_string(i);
+      return;
+    }
+    kin.frame_jacobian(w.frame, Jf_);
+    const Index k = static_cast<Index>(i);
+    J_.row(k) = ((w.sign * (n_.cross(d) / d2)).transpose() * skew_n * skew(u)) * Jf_.bottomRows<3>() - row_b;
+    heading_[k] = wrap_angle(std::atan2(T_.row(1).dot(d), T_.row(0).dot(d)) - psi_b);
+    const Vector3d p = kin.translation(w.frame) - r_ * n_ - ob;
+    points_(k, 0) = h_.dot(p);
+    points_(k, 1) = lat_.dot(p);
+  }
+  if (!has_command_) {
+    command_ = heading_;
+    has_command_ = true;
+  }
+  for (Index k = 0; k < dim_; ++k) e_[k] = wrap_angle(command_[k] - heading_[k]);
+}
+
+void SteeringTask::twist_now(Vector3d& out) const {
+  if (!twist_src_) {
+    out = twist_;
+    return;
+  }
+  const FrameTask& src = *twist_src_;
+  Eigen::Matrix<double, 6, 1> v6 = src.twist();  // world axes
+  if (feedback_ && src.computed) {  // + K·e: the twist the task commands (small-angle yaw)
+    VectorXd k = VectorXd::Zero(src.dim());
+    const IndexVector& idx = src.indices();
+    for (size_t r = 0; r < idx.size(); ++r) k[idx[r]] = src.gain(static_cast<Index>(r));
+    const VectorXd& e = src.error();
+    if (src.position()) v6.head<3>() += k.head<3>().cwiseProduct(e.head<3>());
+    if (src.orientation()) {
+      const Index o = src.position() ? 3 : 0;
+      v6.tail<3>() += 2.0 * k.segment<3>(o).cwiseProduct(e.segment<3>(o));
+    }
+  }
+  out << h_.dot(v6.head<3>()), lat_.dot(v6.head<3>()), n_.dot(v6.tail<3>());
+}
+
+void SteeringTask::reachable(Kinematics& kin) {
+  // the heading range of each wheel on the command's branch, from its steering joint's limits
+  const double* q = kin.q();
+  for (size_t i = 0; i < wheels_.size(); ++i) {
+    const Wheel& w = wheels_[i];
+    const Index k = static_cast<Index>(i);
+    const double psi = command_[k] - wrap_angle(command_[k] - heading_[k]);
+    const double s = J_(k, w.steer_v);
+    const double lo = w.lo + limit_margin_ - q[w.steer_q], hi = w.hi - limit_margin_ - q[w.steer_q];
+    const double a = psi + s * lo, b = psi + s * hi;
+    limits_(k, 0) = std::abs(s) < 0.1 ? -1e3 : std::min(a, b);
+    limits_(k, 1) = std::abs(s) < 0.1 ? 1e3 : std::max(a, b);
+  }
+}
+
+void SteeringTask::compute(Kinematics& kin, double dt, double) {
+  failure.clear();
+  evaluate(kin);
+  if (!failure.empty()) return;
+  Vector3d tw;
+  twist_now(tw);
+  if (has_preview_ && std::max(std::hypot(tw[0], tw[1]), std::abs(tw[2])) < dead_zone_) tw = preview_;  // standstill
+  used_twist_ = tw;
+  if (fp_src_ && fp_src_->has_target()) {  // the footprint task's target steers the wheels to their new places
+    const VectorXd& X = fp_src_->target();
+    for (size_t i = 0; i < wheels_.size(); ++i) footprint_.row(static_cast<Index>(i)) = X.segment<2>(2 * fp_index_[i]);
+    has_footprint_ = true;
+  }
+  if (!has_footprint_) {
+    footprint_ = points_;
+    has_footprint_ = true;
+  }
+  rel_ = regulation_gain_ * (footprint_ - points_);  // eq. 29's wheel-position regulation
+  reachable(kin);
+  steering_angles(tw, points_, rel_, command_, limits_, dead_zone_, desired_);
+  for (Index k = 0; k < dim_; ++k) {
+    step_[k] = std::min(std::max(desired_[k] - command_[k], -rate_limit_ * dt), rate_limit_ * dt);
+    command_[k] += step_[k];
+    e_[k] = wrap_angle(command_[k] - heading_[k]);
+  }
+  // rows J_ψ q̇ = sat(β̇ + K e, ±rate_limit |∂ψ/∂q_steer|)
+  const IndexVector& idx = indices();
+  for (size_t r = 0; r < idx.size(); ++r) {
+    const Index i = idx[r], row = static_cast<Index>(r);
+    A.row(row) = J_.row(i);
+    const double bound = rate_limit_ * std::abs(J_(i, wheels_[static_cast<size_t>(i)].steer_v));
+    b[row] = std::min(std::max(step_[i] / dt + gain(row) * e_[i], -bound), bound);
+  }
+  for (Index c : mask()) A.col(c).setZero();
   computed = true;
 }
 

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "kinematics.hpp"
@@ -36,10 +37,14 @@ class Term {
   virtual double max_gain() const { return 0.0; }
   /// The term's own per-row weights (multiplied by the stack's), or empty for all ones.
   const VectorXd& row_weights() const { return row_weights_; }
+  /// Computed after every other term of the tick (it reads their state: Steering).
+  virtual bool late() const { return false; }
 
   RowMatrixXd A, C;
   VectorXd b, lower, upper;
   bool computed = false;
+  /// Why the last compute could not write rows (empty: it did); the tick then stops with it.
+  std::string failure;
 
  protected:
   VectorXd row_weights_;
@@ -70,10 +75,17 @@ class Task : public Term {
   void set_mask(const IndexVector& columns);  // q̇ columns left alone
   void set_velocity(const VectorXd& v);       // the feed-forward ė_des (dim), or empty for zero
   double max_gain() const override;
+  /// e and J at kin's configuration without writing rows (nor advancing a command): the error's value.
+  void evaluate_at(Kinematics& kin) {
+    failure.clear();
+    evaluate(kin);
+  }
+  double gain(Index row) const { return gains_.size() ? gains_[row] : gain_; }  // of a selected row [1/s]
   void compute(Kinematics& kin, double dt, double t) override;
   const VectorXd& error() const { return e_; }
   const RowMatrixXd& jacobian() const { return J_; }  // J (dim × nv), before the row selection and the mask
   const IndexVector& indices() const { return idx_; }
+  const IndexVector& mask() const { return mask_; }
 
  protected:
   /// e (dim) and J (dim × nv) with ė = ė_des − J q̇, at kin's configuration.
@@ -121,6 +133,10 @@ class FrameTask : public Task {
   const Vector3d& position_target() const { return p_des_; }
   const Matrix3d& rotation_target() const { return R_des_; }
   double w_e() const { return we_; }
+  bool position() const { return position_; }
+  bool orientation() const { return orientation_; }
+  bool world() const { return base_ < 0; }
+  const Eigen::Matrix<double, 6, 1>& twist() const { return twist_; }
 
  protected:
   void evaluate(Kinematics& kin) override;
@@ -238,6 +254,131 @@ class CamberTask : public Task {
   Vector3d n_ = Vector3d::UnitZ();
   Matrix6Xd Jf_;
 };
+
+/// The wheel centres' x, y in a base frame (report eq. 24–25): e = X_des − X [m], J their
+/// velocity Jacobian's x, y rows (the steering and spin columns masked by default, eq. 25).
+class WheelFootprintTask : public Task {
+ public:
+  WheelFootprintTask(Index nv, const IndexVector& frames, Index base);
+  void set_target(const VectorXd& X) { target_ = X; has_target_ = true; }  // (2f) [m, base axes]
+  bool has_target() const { return has_target_; }
+  const VectorXd& target() const { return target_; }
+
+ protected:
+  void evaluate(Kinematics& kin) override;
+
+ private:
+  IndexVector frames_;
+  Index base_;
+  VectorXd target_;
+  bool has_target_ = false;
+  Matrix6Xd Jf_, Jb_;
+};
+
+/// The CoM's ground projection inside the support polygon shrunk by a margin (report §2.5):
+/// per counter-clockwise hull edge e (from a to b, outward unit normal n_e) the row
+/// ∂g_e/∂q q̇ ≤ K (−margin − g_e), g_e = n_eᵀ(c − a) [m] (wbqp/constraints/support_polygon.py).
+class SupportPolygon : public Term {
+ public:
+  SupportPolygon(Index nv, const IndexVector& frames);
+  void set_gain(double k) { gain_ = k; }
+  void set_margin(double m) { margin_ = m; }
+  double max_gain() const override { return gain_; }
+  void compute(Kinematics& kin, double dt, double t) override;
+  const VectorXd& value() const { return value_; }
+  const std::vector<Index>& order() const { return order_; }  // hull vertices, counter-clockwise
+  /// The hull of the points (xy), counter-clockwise (Andrew's monotone chain); false if they are collinear.
+  static bool hull(const Eigen::Matrix<double, Eigen::Dynamic, 2>& pts, std::vector<Index>& order);
+
+ private:
+  bool order_holds() const;
+  IndexVector frames_;
+  double gain_ = 20.0, margin_ = 0.05;
+  std::vector<Index> order_;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> pts_;
+  VectorXd value_;
+  std::vector<Matrix6Xd> Jw_;
+};
+
+/// Each wheel's heading to its ICR steering angle (report §3.2, eq. 26–29): the rows
+/// J_ψ q̇ = sat(β̇ + K·wrap(β − ψ), ±rate_limit·|∂ψ/∂q_steer|), β the rate-limited command
+/// towards the ICR angles of the desired twist (wbqp/tasks/steering.py).
+class SteeringTask : public Task {
+ public:
+  struct Wheel {
+    Index frame;       // the wheel link
+    Vector3d axis;     // its spin axis in the link's axes
+    double sign;       // the forward sign of the spin
+    Index steer_v, steer_q;
+    double lo, hi;     // the steering joint's limits [rad]
+  };
+  SteeringTask(Index nv, const std::vector<Wheel>& wheels, Index base, double radius);
+  void set_normal(const Vector3d& n);
+  void set_params(double rate_limit, double dead_zone, double regulation_gain, double limit_margin, bool feedback);
+  void set_twist(const Vector3d& t) { twist_ = t; }
+  void set_twist_source(const FrameTask* src) { twist_src_ = src; }  // null: the own twist
+  /// The footprint source and, per wheel, its index among the source's wheels (null: none).
+  void set_footprint_source(const WheelFootprintTask* src, const IndexVector& index) {
+    fp_src_ = src;
+    fp_index_ = index;
+  }
+  void set_preview(const Vector3d& t, bool on) { preview_ = t; has_preview_ = on; }
+  void set_footprint(const Eigen::Matrix<double, Eigen::Dynamic, 2>& f) { footprint_ = f; has_footprint_ = true; }
+  void reset() { has_command_ = has_footprint_ = false; }
+  bool late() const override { return true; }
+  void compute(Kinematics& kin, double dt, double t) override;
+
+  // this tick's state
+  const VectorXd& command() const { return command_; }    // β [rad]
+  bool has_command() const { return has_command_; }
+  const VectorXd& desired() const { return desired_; }    // β_des [rad]
+  const VectorXd& heading() const { return heading_; }    // ψ [rad]
+  const Eigen::Matrix<double, Eigen::Dynamic, 2>& points() const { return points_; }  // [m, base heading frame]
+  const Eigen::Matrix<double, Eigen::Dynamic, 2>& footprint() const { return footprint_; }
+  bool has_footprint() const { return has_footprint_; }
+  const Vector3d& desired_twist() const { return used_twist_; }  // [m/s, m/s, rad/s], base heading frame
+  const Eigen::Matrix<double, Eigen::Dynamic, 2>& limits() const { return limits_; }
+
+ protected:
+  void evaluate(Kinematics& kin) override;
+
+ private:
+  void twist_now(Vector3d& out) const;
+  void reachable(Kinematics& kin);
+  std::vector<Wheel> wheels_;
+  Index base_;
+  double r_;
+  Vector3d n_ = Vector3d::UnitZ();
+  Matrix23d T_;
+  double rate_limit_ = 2.0, dead_zone_ = 0.01, regulation_gain_ = 1.0, limit_margin_ = 0.05;
+  bool feedback_ = true;
+  Vector3d twist_ = Vector3d::Zero(), preview_ = Vector3d::Zero(), used_twist_ = Vector3d::Zero();
+  bool has_preview_ = false, has_command_ = false, has_footprint_ = false;
+  const FrameTask* twist_src_ = nullptr;
+  const WheelFootprintTask* fp_src_ = nullptr;
+  IndexVector fp_index_;
+  Vector3d h_ = Vector3d::UnitX(), lat_ = Vector3d::UnitY();  // the base's heading frame
+  VectorXd command_, desired_, heading_, step_;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> points_, footprint_, rel_, limits_;
+  Matrix6Xd Jf_;
+};
+
+/// Report eq. 19 with the short-path sign: e (the vector part) and w_e ≥ 0 (the scalar part,
+/// returned) of the quaternion of R_des Rᵀ, the rotation from R to R_des; ‖e‖ = sin(θ/2).
+double orientation_error(const Matrix3d& R_des, const Matrix3d& R, Vector3d& e);
+
+/// Wrap angles to [−π, π) (Python's (a + π) % 2π − π).
+double wrap_angle(double a);
+
+/// ICR steering (report eq. 27–29, eq. 28's sign corrected; wbqp/control/steering.py): each
+/// wheel's rolling-direction angle [rad] for the twist (v_x, v_y, ω) at the points (n × 2) [m],
+/// with ṗ_rel (n × 2, may be empty), the current angles (may be empty) and reachable ranges
+/// (n × 2, may be empty), the dead zone [m/s].
+void steering_angles(const Vector3d& twist, const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& points,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& relative,
+                     const Eigen::Ref<const VectorXd>& current,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2>>& limits, double dead_zone,
+                     Eigen::Ref<VectorXd> out);
 
 /// Bounds on joint positions at the velocity level: K (q_min − q) ≤ q̇ ≤ K (q_max − q), and
 /// on velocities: −s v_max ≤ q̇ ≤ s v_max (gain 0).

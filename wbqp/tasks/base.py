@@ -147,7 +147,8 @@ class Task(Term):
     def compute_error(self) -> np.ndarray:
         """e(q) = x_des − x(q), full dimension (dim,), at the robot's current configuration (a new array)."""
         if self._native is not None:
-            self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+            self._native.evaluate(self.robot.native_kinematics())
+            self._raise_failure()
             return self._native.error
         if type(self).evaluate is Task.evaluate:
             raise NotImplementedError(f"{type(self).__name__} defines neither compute_error nor evaluate")
@@ -156,7 +157,8 @@ class Task(Term):
     def compute_jacobian(self) -> np.ndarray:
         """J(q) (dim, nv) with ė = ė_des − J q̇, before row selection and column masks (a new array)."""
         if self._native is not None:
-            self._native.compute(self.robot.native_kinematics(), 1.0, 0.0)
+            self._native.evaluate(self.robot.native_kinematics())
+            self._raise_failure()
             return np.array(self._native.jacobian)
         if type(self).evaluate is Task.evaluate:
             raise NotImplementedError(f"{type(self).__name__} defines neither compute_jacobian nor evaluate")
@@ -180,6 +182,7 @@ class Task(Term):
             self._follow(t)
         if self._native is not None:  # a built-in type: its compiled twin writes the rows
             self._native.compute(self.robot.native_kinematics(), dt, t)
+            self._raise_failure()
             return
         e, J = self.evaluate()
         self.error = e

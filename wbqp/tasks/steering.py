@@ -49,9 +49,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 
-from ..control.steering import steering_angles, wrap
+from .. import native
+from ..control.steering import wrap
 from ..errors import FrameNotFound, InvalidInput
 from ..terms import finite_array, finite_float, key_error, register
 from . import _kinematics as kin
@@ -64,6 +64,7 @@ class Steering(Task):
     """Wheel headings (rows wheel_i.heading) to the ICR steering angles of a desired twist."""
 
     unit = "rad"
+    _late = True  # reads its sources' state of the same tick
 
     def __init__(self, robot, name: str | None = "steering", *, wheels: Sequence[str] | None = None,
                  base_link: str | None = None, twist_from: str | None = None, normal: Sequence[float] = (0.0, 0.0, 1.0),
@@ -88,33 +89,78 @@ class Steering(Task):
             if value is not None and not isinstance(value, str):
                 raise key_error(key, f"{name}: {key} is the name of a task in the stack, got {value!r}")
         self.twist_from, self.footprint_from = twist_from, footprint_from
-        self.feedback = bool(feedback)
         self.normal = kin.unit_normal(normal)
-        self._T = kin.plane_basis(self.normal)
-        self.rate_limit = finite_float(rate_limit, "rate_limit", low=1e-6)
-        self.dead_zone = finite_float(dead_zone, "dead_zone", low=0.0)
-        self.regulation_gain = finite_float(regulation_gain, "regulation_gain", low=0.0)
-        self.limit_margin = finite_float(limit_margin, "limit_margin", low=0.0)
-        self._fids = [robot.frame_id(w.wheel) for w in self.wheels]
-        self._axes = [kin.spin_axis_local(robot, w) for w in self.wheels]
-        self._sign = np.array([float(w.forward_sign) for w in self.wheels])
-        self._steer_v = np.array([robot.v_index(w.steering_joint) for w in self.wheels])
-        jl = [robot.joint_id(w.steering_joint) for w in self.wheels]
-        iq = [robot.model.joints[j].idx_q for j in jl]
-        self._steer_q = np.array(iq)
-        self._steer_lim = np.column_stack([robot.model.lowerPositionLimit[iq], robot.model.upperPositionLimit[iq]])
+        self._params = {"rate_limit": finite_float(rate_limit, "rate_limit", low=1e-6),
+                        "dead_zone": finite_float(dead_zone, "dead_zone", low=0.0),
+                        "regulation_gain": finite_float(regulation_gain, "regulation_gain", low=0.0),
+                        "limit_margin": finite_float(limit_margin, "limit_margin", low=0.0),
+                        "feedback": bool(feedback)}
+        core = native.module()
+        specs = []
+        for w in self.wheels:
+            spec = core.SteeringWheel()
+            jq = robot.q_index(w.steering_joint).start
+            spec.frame, spec.axis, spec.sign = robot.frame_id(w.wheel), kin.spin_axis_local(robot, w), float(w.forward_sign)
+            spec.steer_v, spec.steer_q = robot.v_index(w.steering_joint), jq
+            spec.lo, spec.hi = float(robot.model.lowerPositionLimit[jq]), float(robot.model.upperPositionLimit[jq])
+            specs.append(spec)
+        self._native = core.SteeringTask(robot.nv, specs, self._bid, float(robot.wheel_radius))
+        self._native.set_normal(self.normal)
+        self._push_params()
         if disabled_joints is None and enabled_joints is None:
             enabled_joints = [w.steering_joint for w in self.wheels]
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active)
-        self._twist = np.zeros(3)
         self.preview: np.ndarray | None = None  # twist to steer for at standstill (set_preview)
-        self.footprint: np.ndarray | None = None  # (n, 2) m, base heading frame
-        self.command: np.ndarray | None = None  # β (n,) rad, the rate-limited commanded angles
-        self.desired = np.zeros(self.dim)  # β_des (n,) rad, this tick's ICR angles
-        self.heading = np.zeros(self.dim)  # ψ (n,) rad, this tick's measured headings
-        self.points = np.zeros((self.dim, 2))  # p_i (n, 2) m, this tick's contact points, base heading frame
-        self._J = np.zeros((self.dim, robot.nv))
+        self._twist = np.zeros(3)  # the desired twist of set_target [m/s, m/s, rad/s], base heading frame
+
+    def _push_params(self) -> None:
+        p = self._params
+        self._native.set_params(p["rate_limit"], p["dead_zone"], p["regulation_gain"], p["limit_margin"], p["feedback"])
+
+    def _param(key, unit):  # noqa: N805 (a property factory, used in the class body)
+        def get(self):
+            return self._params[key]
+
+        def set_(self, value):
+            self._params[key] = bool(value) if key == "feedback" else finite_float(
+                value, key, low=1e-6 if key == "rate_limit" else 0.0)
+            self._push_params()
+
+        return property(get, set_, doc=f"{key} [{unit}] (online)")
+
+    rate_limit = _param("rate_limit", "rad/s")
+    dead_zone = _param("dead_zone", "m/s")
+    regulation_gain = _param("regulation_gain", "1/s")
+    limit_margin = _param("limit_margin", "rad")
+    feedback = _param("feedback", "bool: the twist source's K·e is added to its target twist")
+    del _param
+
+    # ------------------------------------------------------------------ this tick's state (the compiled twin's)
+    @property
+    def command(self) -> np.ndarray | None:
+        """β (n,) [rad]: the rate-limited commanded angles (None before the first tick or after reset)."""
+        return self._native.command()
+
+    @property
+    def desired(self) -> np.ndarray:
+        """β_des (n,) [rad]: this tick's ICR angles."""
+        return self._native.desired
+
+    @property
+    def heading(self) -> np.ndarray:
+        """ψ (n,) [rad]: this tick's measured headings."""
+        return self._native.heading
+
+    @property
+    def points(self) -> np.ndarray:
+        """p_i (n, 2) [m, base heading frame]: this tick's contact points."""
+        return self._native.points
+
+    @property
+    def footprint(self) -> np.ndarray | None:
+        """(n, 2) [m, base heading frame]: the reference contact points the regulation steers back to."""
+        return self._native.footprint()
 
     @classmethod
     def examples(cls, robot):
@@ -129,10 +175,11 @@ class Steering(Task):
             raise InvalidInput(f"{self.name}: the twist is read from task {self.twist_from!r} (twist_from); "
                                "set that task's target instead")
         self._twist = finite_array(value, "target", ((3,),), self.name).copy()
+        self._native.set_twist(self._twist)
 
     def set_footprint(self, points_xy) -> None:
         """The reference contact points (n, 2) [m, base heading frame] the regulation steers back to."""
-        self.footprint = finite_array(points_xy, "footprint", ((self.dim, 2),), self.name).copy()
+        self._native.set_footprint(finite_array(points_xy, "footprint", ((self.dim, 2),), self.name))
 
     def set_preview(self, twist) -> None:
         """Steer for ``twist`` (3,) [m/s, m/s, rad/s] while the desired twist is zero (None: stop).
@@ -141,6 +188,7 @@ class Steering(Task):
         sideways on its legs while the wheels turn (e.g. a quarter turn before a crab).
         """
         self.preview = None if twist is None else finite_array(twist, "preview", ((3,),), self.name).copy()
+        self._native.set_preview(np.zeros(3) if self.preview is None else self.preview, self.preview is not None)
 
     def aligned(self, tol: float = 0.02) -> bool:
         """True when every wheel's heading is within ``tol`` [rad] of this tick's ICR angle."""
@@ -148,125 +196,60 @@ class Steering(Task):
 
     def reset(self) -> None:
         """Take the commanded angles and the footprint from the next tick's state."""
-        self.command, self.footprint = None, None
+        self._native.reset()
 
-    def _footprint_from_task(self) -> None:
-        """footprint ← the target of the WheelFootprint task ``footprint_from`` (once it has one)."""
+    def _bind(self) -> None:
+        """Point the twin at its sources in the stack (twist_from, footprint_from), checked by name and type."""
+        from .frame import Frame
         from .wheel_footprint import WheelFootprint
 
-        src = self._stack.task(self.footprint_from) if self._stack is not None else None
-        if not isinstance(src, WheelFootprint) or src.base_link != self.base_link:
-            raise InvalidInput(f"{self.name}: footprint_from={self.footprint_from!r} must name a WheelFootprint task of "
-                               f"the stack with base_link {self.base_link!r}")
-        if src.target is None:
-            return
-        names = [w.wheel for w in src.wheels]
-        missing = [w.wheel for w in self.wheels if w.wheel not in names]
-        if missing:
-            raise InvalidInput(f"{self.name}: footprint task {src.name!r} has no target for {missing}; it has {names}")
-        xy = src.target.reshape(-1, 2)
-        self.footprint = np.array([xy[names.index(w.wheel)] for w in self.wheels])
+        src = None
+        if self.twist_from is not None:
+            if self._stack is None:
+                raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} needs the task to be in a stack")
+            src = self._stack.task(self.twist_from)
+            if not isinstance(src, Frame) or src.base_link != "world":
+                raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}"
+                                   f"{' in ' + repr(src.base_link) if hasattr(src, 'base_link') else ''}: it must be a "
+                                   "Pelvis or Frame task in the world (its target twist is read in world axes)")
+        self._native.set_twist_source(None if src is None else src._native)
+        fp, index = None, []
+        if self.footprint_from is not None:
+            fp = self._stack.task(self.footprint_from) if self._stack is not None else None
+            if not isinstance(fp, WheelFootprint) or fp.base_link != self.base_link:
+                raise InvalidInput(f"{self.name}: footprint_from={self.footprint_from!r} must name a WheelFootprint "
+                                   f"task of the stack with base_link {self.base_link!r}")
+            names = [w.wheel for w in fp.wheels]
+            missing = [w.wheel for w in self.wheels if w.wheel not in names]
+            if missing:
+                raise InvalidInput(f"{self.name}: footprint task {fp.name!r} has no target for {missing}; it has {names}")
+            index = [names.index(w.wheel) for w in self.wheels]
+        self._native.set_footprint_source(None if fp is None else fp._native, index)
 
     def desired_twist(self) -> np.ndarray:
-        """The twist (3,) [m/s, m/s, rad/s] the wheels are steered for, in the base heading frame."""
-        if self.twist_from is None:
-            return self._twist
-        if self._stack is None:
-            raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} needs the task to be in a stack")
-        src = self._stack.task(self.twist_from)
-        if not hasattr(src, "target_velocity") or getattr(src, "base_link", None) != "world":
-            raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}"
-                               f"{' in ' + repr(src.base_link) if hasattr(src, 'base_link') else ''}: it must be a "
-                               "Pelvis or Frame task in the world (its target twist is read in world axes)")
-        v6 = src.target_velocity  # world axes for a Pelvis task
-        if self.feedback and src._computed:  # + K·e: the twist the task commands (small-angle yaw)
-            k = np.zeros(src.dim)
-            k[src.indices] = src.gain
-            e = src.error
-            if src.position:
-                v6[:3] += k[:3] * e[:3]
-            if src.orientation:
-                o = 3 if src.position else 0
-                v6[3:] += 2.0 * k[o : o + 3] * e[o : o + 3]
-        h, lat = self._frame[0], self._frame[1]
-        return np.array([h @ v6[:3], lat @ v6[:3], self.normal @ v6[3:]])
-
-    # ------------------------------------------------------------------ math
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        """(wrap(β − ψ), J_ψ) at the current configuration; also updates heading and points."""
-        robot, n, T = self.robot, self.normal, self._T
-        ob = robot.data.oMf[self._bid]
-        xb = ob.rotation[:, 0]
-        xT = xb - n * (n @ xb)
-        nx2 = float(xT @ xT)
-        if nx2 < 1e-12:
-            raise InvalidInput(f"{self.name}: the base link's x axis is along the ground normal; no heading is defined")
-        h = xT / np.sqrt(nx2)
-        self._frame = (h, np.cross(n, h))
-        Jb = pin.getFrameJacobian(robot.model, robot.data, self._bid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[3:]
-        row_b = -(np.cross(n, xT) / nx2) @ pin.skew(xb) @ Jb  # ψ̇_b = m_xᵀ ẋ_b = −m_xᵀ [x_b]× ω_b
-        psi_b = np.arctan2(T[1] @ xb, T[0] @ xb)
-        skew_n = pin.skew(n)
-        r = robot.wheel_radius
-        for i, fid in enumerate(self._fids):
-            oMf = robot.data.oMf[fid]
-            u = oMf.rotation @ self._axes[i]
-            d = self._sign[i] * np.cross(u, n)
-            d2 = float(d @ d)
-            if d2 < 1e-12:
-                raise InvalidInput(f"{self.name}: {self.wheels[i].wheel}'s spin axis is along the ground normal; "
-                                   "the wheel has no heading")
-            Jw = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[3:]
-            self._J[i] = self._sign[i] * (np.cross(n, d) / d2) @ skew_n @ pin.skew(u) @ Jw - row_b
-            self.heading[i] = wrap(np.arctan2(T[1] @ d, T[0] @ d) - psi_b)
-            p = oMf.translation - r * n - ob.translation
-            self.points[i] = (h @ p, self._frame[1] @ p)
-        if self.command is None:
-            self.command = self.heading.copy()
-        return wrap(self.command - self.heading), self._J
-
+        """The twist (3,) [m/s, m/s, rad/s] the wheels were steered for at the last tick, in the base heading frame
+        (the preview's at standstill)."""
+        return self._native.desired_twist
 
     def limits(self) -> np.ndarray:
-        """The reachable heading range (n, 2) [rad] of each wheel, on the commanded angle's branch.
+        """The reachable heading range (n, 2) [rad] of each wheel at the last tick, on the commanded angle's branch.
 
         From the steering joint's limits (less ``limit_margin``) and ∂ψ/∂q_steer (the
-        Jacobian column) at the current configuration; ±1e3 where that column vanishes.
+        Jacobian column) at that configuration; ±1e3 where that column vanishes.
         """
-        q = self.robot.q
-        psi = self.command - wrap(self.command - self.heading)  # ψ on β's branch
-        s = self._J[np.arange(self.dim), self._steer_v]
-        lo = self._steer_lim[:, 0] + self.limit_margin - q[self._steer_q]
-        hi = self._steer_lim[:, 1] - self.limit_margin - q[self._steer_q]
-        a, b = psi + s * lo, psi + s * hi
-        out = np.column_stack([np.minimum(a, b), np.maximum(a, b)])
-        out[np.abs(s) < 0.1] = [-1e3, 1e3]
-        return out
+        return self._native.limits
 
     def compute(self, dt: float, t: float = 0.0) -> None:
-        self._follow(t)
-        self.error, J = self.evaluate()
-        twist = self.desired_twist()
-        if self.preview is not None and max(np.hypot(twist[0], twist[1]), abs(twist[2])) < self.dead_zone:
-            twist = self.preview  # standstill (up to the pelvis task's small corrections)
-        if self.footprint_from is not None:
-            self._footprint_from_task()
-        if self.footprint is None:
-            self.footprint = self.points.copy()
-        rel = self.regulation_gain * (self.footprint - self.points)
-        self.desired = steering_angles(twist, self.points, current=self.command, limits=self.limits(),
-                                       relative_velocity=rel, dead_zone=self.dead_zone)
-        step = np.clip(self.desired - self.command, -self.rate_limit * dt, self.rate_limit * dt)
-        self.command = self.command + step
-        self.error = wrap(self.command - self.heading)
-        idx = self.indices
-        A = J[idx]
-        if self._masked is not None:
-            A[:, self._masked] = 0.0
-        self.A = A
-        # the row's rate is s·q̇_steer (s = ∂ψ/∂q_steer): |q̇_steer| ≤ rate_limit ⇔ |row| ≤ rate_limit·|s|
-        bound = self.rate_limit * np.abs(self._J[np.arange(self.dim), self._steer_v])[idx]
-        self.b = np.clip(step[idx] / dt + self._gain * self.error[idx], -bound, bound)
-        self._computed = True
+        self._bind()
+        super().compute(dt, t)
+
+    def _failure_message(self, failure: str) -> str:
+        if failure == "heading":
+            return f"{self.name}: the base link's x axis is along the ground normal; no heading is defined"
+        if failure.startswith("spin:"):
+            wheel = self.wheels[int(failure[5:])].wheel
+            return f"{self.name}: {wheel}'s spin axis is along the ground normal; the wheel has no heading"
+        return super()._failure_message(failure)
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.heading" for w in self.wheels]

@@ -15,9 +15,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .. import native
 from ..errors import FrameNotFound, InvalidInput
 from ..terms import finite_array, register
-from . import _kinematics as kin
 from .base import Task
 
 
@@ -64,11 +64,14 @@ class WheelFootprint(Task):
                 exc.key = "base_link"
                 raise
         default = [j for w in self.wheels for j in (w.steering_joint, w.spin_joint)] if zero_steering_and_spin else []
+        self._native = native.module().WheelFootprintTask(robot.nv, self._fids, -1 if self._bid is None else self._bid)
         super().__init__(robot, name, gain=gain, indices=indices, disabled_joints=disabled_joints,
                          enabled_joints=enabled_joints, active=active, default_disabled=default)
-        self.target: np.ndarray | None = None
-        self._X = np.zeros(self.dim)
-        self._J = np.zeros((self.dim, robot.nv))
+
+    @property
+    def target(self) -> np.ndarray | None:
+        """The centres' x, y (2f,) [m, base axes]; None until the first tick holds them (or set_target)."""
+        return self._native.target()
 
     @classmethod
     def examples(cls, robot):
@@ -77,22 +80,10 @@ class WheelFootprint(Task):
     def set_target(self, value, velocity=None) -> None:
         """``value``: the centres' x, y [m, base axes], (2f,) or (f, 2); ``velocity`` [m/s], same shapes."""
         f = len(self.wheels)
-        self.target = finite_array(value, "target", ((f, 2), (2 * f,)), self.name).reshape(-1).copy()
+        self._native.set_target(finite_array(value, "target", ((f, 2), (2 * f,)), self.name).reshape(-1))
         if velocity is not None:
             velocity = finite_array(velocity, "velocity", ((f, 2), (2 * f,)), self.name).reshape(-1)
         self._velocity = self._set_velocity(velocity)
-
-    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        base = None if self._bid is None else kin.point_world(self.robot, self._bid, np.zeros(3))
-        zero = np.zeros(3)
-        for i, fid in enumerate(self._fids):
-            p, _, Jv, _ = kin.relative(*kin.point_world(self.robot, fid, zero), base)
-            self._X[2 * i : 2 * i + 2] = p[:2]
-            self._J[2 * i : 2 * i + 2] = Jv[:2]
-        if self.target is None:
-            self.target = self._X.copy()
-        return self.target - self._X, self._J
-
 
     def row_labels(self) -> list[str]:
         return [f"{w.wheel}.{c}" for w in self.wheels for c in "xy"]
