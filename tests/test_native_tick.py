@@ -12,6 +12,11 @@
 from __future__ import annotations
 
 import logging
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -332,3 +337,78 @@ def test_a_failed_solve_degrades_and_says_so(robot, caplog):
         x, q_next = ctrl.step(robot.home())
     assert np.all(x == 0) and np.array_equal(q_next, robot.home())
     assert set(ctrl.report().status.values()) == {"failed"} and "holding the configuration" in caplog.text
+
+
+def _model_file(robot, path: Path) -> None:
+    """The robot as tests/native/no_malloc_tick.cpp reads it: what wbqp.native.build_kinematics passes."""
+    model, lines = robot.model, []
+
+    def nums(a):
+        return " ".join(repr(float(x)) for x in np.ravel(a))
+
+    def dyn(a):
+        a = np.ravel(a)
+        return f"{a.size} {nums(a)}" if a.size else "0"
+
+    q0 = pin.neutral(model)
+    for j in range(1, model.njoints):
+        jm, pl = model.joints[j], model.jointPlacements[j]
+        iq, iv = jm.idx_q, jm.idx_v
+        axis = np.zeros(3)
+        if jm.nv == 1:
+            jd = jm.createData()
+            jm.calc(jd, q0)
+            S = np.asarray(jd.S).reshape(6)
+            axis = S[:3] if jm.shortname().startswith("JointModelP") else S[3:]
+        lines.append(f"joint {jm.shortname()} {model.parents[j]} {model.names[j]} {nums(axis)} {nums(pl.rotation)} "
+                     f"{nums(pl.translation)} {dyn(model.effortLimit[iv:iv + jm.nv])} "
+                     f"{dyn(model.velocityLimit[iv:iv + jm.nv])} {dyn(model.lowerPositionLimit[iq:iq + jm.nq])} "
+                     f"{dyn(model.upperPositionLimit[iq:iq + jm.nq])}")
+    for j in range(model.njoints):
+        I = model.inertias[j]
+        lines.append(f"inertia {j} {float(I.mass)!r} {nums(I.lever)} {nums(I.inertia)}")
+    for f in list(model.frames)[1:]:
+        lines.append(f"frame {f.name} {int(f.parentJoint)} {int(f.parentFrame)} {int(f.type)} "
+                     f"{nums(f.placement.rotation)} {nums(f.placement.translation)}")
+    for w in robot.wheels:
+        jq = robot.q_index(w.steering_joint).start
+        lines.append(f"wheel {w.wheel} {nums(wbqp.tasks._kinematics.spin_axis_local(robot, w))} {float(w.forward_sign)!r} "
+                     f"{robot.v_index(w.steering_joint)} {jq} {float(model.lowerPositionLimit[jq])!r} "
+                     f"{float(model.upperPositionLimit[jq])!r} {robot.v_index(w.spin_joint)}")
+    for name in robot.actuated_joint_names:
+        sl, v = robot.q_index(name), robot.v_index(name)
+        lines.append(f"actuated {v} {sl.start} {sl.stop - sl.start} {nums(model.lowerPositionLimit[sl.start])} "
+                     f"{nums(model.upperPositionLimit[sl.start])} {nums(model.velocityLimit[v])}")
+    lines.append(f"radius {float(robot.wheel_radius)!r}")
+    lines.append(f"home {dyn(robot.home())}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _cmeel_include() -> Path | None:
+    for p in sys.path:
+        d = Path(p) / "cmeel.prefix" / "include"
+        if (d / "eigen3" / "Eigen" / "Core").is_file() and (d / "pinocchio" / "config.hpp").is_file():
+            return d
+    return None
+
+
+def test_a_steady_tick_allocates_nothing(robot, tmp_path):
+    """A test build of the tick (kinematics, terms, levels, solve, integration; EIGEN_RUNTIME_NO_MALLOC,
+    assertions on, every operator new counted) runs the reference and the wheeled stacks on CENTAURO
+    for 2000 ticks each after the first 100: Eigen aborts on any heap allocation, the program fails on
+    any other."""
+    cxx = os.environ.get("CXX") or shutil.which("g++") or shutil.which("c++")
+    inc = _cmeel_include()
+    assert cxx, "no C++ compiler: the native core could not have been built either"
+    assert inc, "pinocchio's and Eigen's headers (the pin wheel, cmeel-eigen) are not installed"
+    repo, exe = Path(__file__).resolve().parents[1], tmp_path / "no_malloc_tick"
+    src = repo / "wbqp" / "cpp"
+    subprocess.run([cxx, "-O1", "-std=c++17", "-DEIGEN_RUNTIME_NO_MALLOC", f"-I{src}", "-isystem", str(inc / "eigen3"),
+                    "-isystem", str(inc), str(repo / "tests" / "native" / "no_malloc_tick.cpp"),
+                    *(str(src / f) for f in ("kinematics.cpp", "terms.cpp", "core.cpp", "hqp.cpp")), "-o", str(exe)],
+                   check=True, capture_output=True, text=True)
+    _model_file(robot, tmp_path / "centauro.txt")
+    out = subprocess.run([str(exe), str(tmp_path / "centauro.txt")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "allocations 0" in out.stdout and "ticks 4400" in out.stdout, out.stdout
+    assert int(out.stdout.split("(")[1].split()[0]) > 0, out.stdout  # the active set ran too

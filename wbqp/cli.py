@@ -70,7 +70,8 @@ def _run_scenario(target: str, out: str, time_scale: float) -> str:
     from .scenarios import run_scenario
 
     result = run_scenario(target, out=out, time_scale=time_scale, progress=True)
-    return json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png"
+    return (json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png\n"
+            + result.real_time())
 
 
 def _bench(argv: list[str]) -> int:

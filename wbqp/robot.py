@@ -74,6 +74,9 @@ class RobotModel:
         ]
         #: v indices of the actuated joints, aligned with ``actuated_joint_names``.
         self.actuated_v_indices = np.array([model.joints[self._joint_ids[n]].idx_v for n in self.actuated_joint_names], dtype=int)
+        #: (q index of each actuated joint, whether it is continuous: nq = 2, (cos, sin))
+        self._actuated_q = (np.array([model.joints[self._joint_ids[n]].idx_q for n in self.actuated_joint_names], dtype=int),
+                            np.array([model.joints[self._joint_ids[n]].nq == 2 for n in self.actuated_joint_names]))
         unsupported = [n for n, i in self._joint_ids.items() if n != root and model.joints[i].nv != 1]
         if unsupported:
             raise DescriptionError(source or "<model>", f"joints with nv != 1 are not supported: {unsupported}")

@@ -171,7 +171,7 @@ def gravity_compensation(robot, q, contacts: Sequence, method: str = "qr", *, no
     rank_tol = finite_float(rank_tol, "rank_tol", low=0.0, high=1.0)
     robot.update(q)
     names, Jc, normals = _contact_rows(robot, contacts, normal)
-    g = robot.gravity(q)
+    g = pin.computeGeneralizedGravity(robot.model, robot.data, robot.q).copy()  # q checked by update()
     act = robot.actuated_v_indices
     scale = max(1.0, float(np.linalg.norm(g)))
     # eq. 9: J_cᵀ P = Q R (LAPACK geqp3); Q's last n − l columns span null(J_c), the motions
@@ -249,25 +249,51 @@ def _min_norm(A: np.ndarray, b: np.ndarray, rank_tol: float) -> np.ndarray:
     return out[:, 0]
 
 
+_PYRAMIDS: dict = {}
+
+
+def _pyramid(normals: np.ndarray, mu: float) -> np.ndarray:
+    """(5k, 3k): the rows G f ≤ 0 of n·f ≥ 0 and the pyramid |t·f| ≤ μ/√2 n·f inscribed in the cone μ (kept per normals)."""
+    key = (normals.tobytes(), mu)
+    G = _PYRAMIDS.get(key)
+    if G is None:
+        k = normals.shape[0]
+        m = mu / np.sqrt(2.0)  # |t·f| ≤ μ/√2 n·f on two tangent axes: inside ‖f_t‖ ≤ μ f_n
+        G = np.zeros((5 * k, 3 * k))
+        for i, n in enumerate(normals):
+            t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n, t1)
+            G[5 * i : 5 * i + 5, 3 * i : 3 * i + 3] = [-n, t1 - m * n, -t1 - m * n, t2 - m * n, -t2 - m * n]  # ≤ 0
+        G.setflags(write=False)
+        if len(_PYRAMIDS) > 64:
+            _PYRAMIDS.clear()
+        _PYRAMIDS[key] = G
+    return G
+
+
 def _force_distribution(g, Jc, normals, act, nv, mu):
     """min Σ‖f‖² s.t. the base rows of g = J_cᵀ λ, n·f ≥ 0, the pyramid inscribed in the cone μ.
 
     Returns (τ = g_a − (J_cᵀλ)_a, λ, info). The pyramid is conservative: "infeasible" here
     does not prove that no force inside the exact cone balances the base.
     """
-    import qpsolvers
+    import daqp
 
     k = normals.shape[0]
-    base = np.setdiff1d(np.arange(nv), act)
+    base = np.ones(nv, dtype=bool)
+    base[act] = False
     A, b = Jc.T[base], g[base]
-    m = mu / np.sqrt(2.0)  # |t·f| ≤ μ/√2 n·f on two tangent axes: inside ‖f_t‖ ≤ μ f_n
-    G = np.zeros((5 * k, 3 * k))
-    for i, n in enumerate(normals):
-        t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-        t1 /= np.linalg.norm(t1)
-        t2 = np.cross(n, t1)
-        G[5 * i : 5 * i + 5, 3 * i : 3 * i + 3] = [-n, t1 - m * n, -t1 - m * n, t2 - m * n, -t2 - m * n]  # ≤ 0
-    lam = qpsolvers.solve_qp(np.eye(3 * k), np.zeros(3 * k), G, np.zeros(5 * k), A, b, solver="daqp")
+    G = _pyramid(normals, mu)
+    # DAQP directly (qpsolvers' daqp path, without its checks and conversions): G f ≤ 0 then A f = b
+    m_in, m_eq = G.shape[0], A.shape[0]
+    upper = np.zeros(m_in + m_eq)
+    upper[m_in:] = b
+    sense = np.zeros(m_in + m_eq, dtype=np.intc)
+    sense[m_in:] = 5  # equality rows
+    lam, _, exitflag, _ = daqp.solve(np.eye(3 * k), np.zeros(3 * k), np.vstack([G, A]), upper,
+                                     np.full(m_in + m_eq, -1e30), sense)
+    lam = lam if exitflag > 0 else None
     info = {"qp": "optimal"}
     if lam is None:  # no distribution inside the pyramid balances the base: least squares, flagged
         lam, _, _ = lstsq_and_null(A, b)

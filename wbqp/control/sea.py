@@ -50,10 +50,10 @@ class SeriesElastic:
 def actuated_positions(robot, q) -> np.ndarray:
     """The actuated joints' angles [rad] (n_a,) from a configuration (nq,) (continuous joints via atan2)."""
     q = np.asarray(q, dtype=float)
-    out = np.empty(len(robot.actuated_joint_names))
-    for i, name in enumerate(robot.actuated_joint_names):
-        sl = robot.q_index(name)
-        out[i] = np.arctan2(q[sl.start + 1], q[sl.start]) if sl.stop - sl.start == 2 else q[sl.start]
+    start, continuous = robot._actuated_q
+    out = q[start]
+    c = start[continuous]
+    out[continuous] = np.arctan2(q[c + 1], q[c])
     return out
 
 

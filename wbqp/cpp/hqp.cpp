@@ -617,7 +617,9 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   out.qp_levels = 0;
   out.minimum_norm = true;
   out.message.clear();
+  if (out.message.capacity() < 255) out.message.reserve(255);  // a failure's message allocates nothing
   out.x.resize(n);
+  out.partial.resize(n);  // sized with x: a failed level's partial solution allocates nothing either
   out.costs.resize(p);
   auto x0 = x0_.head(n);
   x0.setZero();

@@ -121,7 +121,7 @@ void Task::compute(Kinematics& kin, double, double) {
 // ------------------------------------------------------------------ FrameTask (eq. 17–19, 22–23)
 FrameTask::FrameTask(Index nv, Index frame, Index base, bool position, bool orientation)
     : Task(3 * (Index(position) + Index(orientation)), nv), frame_(frame), base_(base), position_(position),
-      orientation_(orientation), Jf_(6, nv), Jb_(6, nv) {}
+      orientation_(orientation), Jf_(6, nv), Jb_(6, nv), Jt_(3, nv) {}
 
 bool FrameTask::set_pose_target(const Vector3d& p, const Matrix3d& R) {
   const bool rotation = R.allFinite() && (R.transpose() * R - Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6 &&
@@ -145,17 +145,19 @@ void FrameTask::evaluate(Kinematics& kin) {
   Vector3d p = kin.translation(frame_);
   if (has_point_) {
     const Vector3d r = R * point_;
-    Jf_.topRows<3>() -= skew(r) * Jf_.bottomRows<3>();
+    Jf_.topRows<3>().noalias() -= skew(r) * Jf_.bottomRows<3>();
     p += r;
   }
   if (base_ >= 0) {  // relative to the base: R_bᵀ(p − p_b), R_bᵀR, R_bᵀ(J_v − J_v,b + [p − p_b]× J_ω,b), R_bᵀ(J_ω − J_ω,b)
     kin.frame_jacobian(base_, Jb_);
     const Matrix3d& Rb = kin.rotation(base_);
     const Vector3d d = p - kin.translation(base_);
-    Jf_.topRows<3>() += skew(d) * Jb_.bottomRows<3>() - Jb_.topRows<3>();
-    Jf_.bottomRows<3>() -= Jb_.bottomRows<3>();
-    Jf_.topRows<3>() = Rb.transpose() * Jf_.topRows<3>();  // a product: evaluated before it is assigned
-    Jf_.bottomRows<3>() = Rb.transpose() * Jf_.bottomRows<3>();
+    Jf_.topRows<3>().noalias() += skew(d) * Jb_.bottomRows<3>();
+    Jf_ -= Jb_;
+    Jt_.noalias() = Rb.transpose() * Jf_.topRows<3>();  // products into the scratch: no temporaries
+    Jf_.topRows<3>() = Jt_;
+    Jt_.noalias() = Rb.transpose() * Jf_.bottomRows<3>();
+    Jf_.bottomRows<3>() = Jt_;
     p = Rb.transpose() * d;
     R = Rb.transpose() * R;
   }
@@ -176,7 +178,7 @@ void FrameTask::evaluate(Kinematics& kin) {
   if (orientation_) {
     Vector3d eo;
     we_ = orientation_error(R_des_, R, eo);
-    J_.middleRows<3>(o) = error_rate_map(eo, we_) * Jf_.bottomRows<3>();
+    J_.middleRows<3>(o).noalias() = error_rate_map(eo, we_) * Jf_.bottomRows<3>();
     e_.segment<3>(o) = eo;
   }
 }
@@ -244,7 +246,8 @@ JointVelocityTask::JointVelocityTask(Index nv, const IndexVector& v) : Task(stat
 ContactTask::ContactTask(Index nv, const IndexVector& frames, double radius, bool rolling)
     : Task((rolling ? 3 : 5) * static_cast<Index>(frames.size()), nv), frames_(frames), r_(radius), rolling_(rolling),
       T_(plane_basis(Vector3d::UnitZ())), p_ref_(frames.size(), Vector3d::Zero()),
-      R_ref_(frames.size(), Matrix3d::Identity()), has_p_(frames.size(), 0), has_R_(frames.size(), 0), Jf_(6, nv) {}
+      R_ref_(frames.size(), Matrix3d::Identity()), has_p_(frames.size(), 0), has_R_(frames.size(), 0), Jf_(6, nv),
+      Jt_(3, nv) {}
 
 void ContactTask::set_normal(const Vector3d& n) {
   // the anchored contact points move with the normal so that the anchored centres stay put
@@ -282,8 +285,10 @@ void ContactTask::evaluate(Kinematics& kin) {
     kin.frame_jacobian(f, Jf_);
     if (rolling_) {  // rows ta, tb: T J_c q̇ = 0, J_c = J_v + r [n]× J_ω (eq. 6–8); row n: the height
       const Index k = 3 * static_cast<Index>(i);
-      J_.middleRows<2>(k) = T_ * (Jf_.topRows<3>() + r_ * (skew(n_) * Jf_.bottomRows<3>()));
-      J_.row(k + 2) = n_.transpose() * Jf_.topRows<3>();
+      Jt_ = Jf_.topRows<3>();
+      Jt_.noalias() += (r_ * skew(n_)) * Jf_.bottomRows<3>();
+      J_.middleRows<2>(k).noalias() = T_ * Jt_;
+      J_.row(k + 2).noalias() = n_.transpose() * Jf_.topRows<3>();
       e_.segment<2>(k).setZero();
       e_[k + 2] = n_.dot(p_ref_[i] - (c - offset));
       continue;
@@ -299,7 +304,7 @@ void ContactTask::evaluate(Kinematics& kin) {
       Vector3d eo;
       const double we = orientation_error(R_ref_[i], R, eo);
       e_.segment<2>(k + 3) = T_ * eo;
-      J_.middleRows<2>(k + 3) = (T_ * error_rate_map(eo, we)) * Jf_.bottomRows<3>();
+      J_.middleRows<2>(k + 3).noalias() = (T_ * error_rate_map(eo, we)) * Jf_.bottomRows<3>();
     }
   }
 }
@@ -314,7 +319,7 @@ void CamberTask::evaluate(Kinematics& kin) {
     kin.frame_jacobian(frames_[i], Jf_);
     const Index k = static_cast<Index>(i);
     e_[k] = -n_.dot(u);  // sin of the camber angle
-    J_.row(k) = u.cross(n_).transpose() * Jf_.bottomRows<3>();
+    J_.row(k).noalias() = u.cross(n_).transpose() * Jf_.bottomRows<3>();
   }
 }
 
@@ -349,7 +354,7 @@ namespace wbqp {
 // ------------------------------------------------------------------ WheelFootprintTask (eq. 24–25)
 WheelFootprintTask::WheelFootprintTask(Index nv, const IndexVector& frames, Index base)
     : Task(2 * static_cast<Index>(frames.size()), nv), frames_(frames), base_(base),
-      target_(VectorXd::Zero(2 * static_cast<Index>(frames.size()))), Jf_(6, nv), Jb_(6, nv) {}
+      target_(VectorXd::Zero(2 * static_cast<Index>(frames.size()))), Jf_(6, nv), Jb_(6, nv), Jt_(3, nv) {}
 
 void WheelFootprintTask::evaluate(Kinematics& kin) {
   if (base_ >= 0) kin.frame_jacobian(base_, Jb_);
@@ -361,8 +366,9 @@ void WheelFootprintTask::evaluate(Kinematics& kin) {
       const Matrix3d& Rb = kin.rotation(base_);
       const Vector3d d = p - kin.translation(base_);
       p = Rb.transpose() * d;
-      J_.middleRows<2>(k) = (Rb.transpose() * (Jf_.topRows<3>() - Jb_.topRows<3>() + skew(d) * Jb_.bottomRows<3>()))
-                                .topRows<2>();
+      Jt_ = Jf_.topRows<3>() - Jb_.topRows<3>();
+      Jt_.noalias() += skew(d) * Jb_.bottomRows<3>();
+      J_.middleRows<2>(k).noalias() = Rb.transpose().topRows<2>() * Jt_;
     } else {
       J_.middleRows<2>(k) = Jf_.topRows<2>();
     }
@@ -452,8 +458,12 @@ void SupportPolygon::compute(Kinematics& kin, double, double) {
     value_[e] = n.dot(r);
     const Eigen::Vector2d proj = r - n * n.dot(r);  // (I − n nᵀ) r
     const Eigen::RowVector2d projP(-proj.y(), proj.x());  // projᵀ P
-    C.row(e) = n.transpose() * (Jc - Jw_[static_cast<size_t>(i)].topRows<2>()) +
-               (projP * (Jw_[static_cast<size_t>(j)].topRows<2>() - Jw_[static_cast<size_t>(i)].topRows<2>())) / length;
+    const auto Ji = Jw_[static_cast<size_t>(i)].topRows<2>();
+    const auto Jj = Jw_[static_cast<size_t>(j)].topRows<2>();
+    C.row(e).noalias() = n.transpose() * Jc;
+    C.row(e).noalias() -= n.transpose() * Ji;
+    C.row(e).noalias() += (projP / length) * Jj;
+    C.row(e).noalias() -= (projP / length) * Ji;
     lower[e] = -kInfinity;
     upper[e] = gain_ * (-margin_ - value_[e]);
   }
@@ -531,7 +541,7 @@ void steering_angles(const Vector3d& twist, const Eigen::Ref<const Eigen::Matrix
 
 SteeringTask::SteeringTask(Index nv, const std::vector<Wheel>& wheels, Index base, double radius)
     : Task(static_cast<Index>(wheels.size()), nv), wheels_(wheels), base_(base), r_(radius), T_(plane_basis(n_)),
-      Jf_(6, nv) {
+      Jf_(6, nv), row_b_(nv) {
   const Index m = static_cast<Index>(wheels.size());
   command_.setZero(m);
   desired_.setZero(m);
@@ -570,7 +580,7 @@ void SteeringTask::evaluate(Kinematics& kin) {
   h_ = xT / std::sqrt(nx2);
   lat_ = n_.cross(h_);
   kin.frame_jacobian(base_, Jf_);
-  const Eigen::RowVectorXd row_b = -((n_.cross(xT) / nx2).transpose() * skew(xb)) * Jf_.bottomRows<3>();
+  row_b_.noalias() = (-(n_.cross(xT) / nx2).transpose() * skew(xb)) * Jf_.bottomRows<3>();
   const double psi_b = std::atan2(T_.row(1).dot(xb), T_.row(0).dot(xb));
   const Matrix3d skew_n = skew(n_);
   const Vector3d& ob = kin.translation(base_);
@@ -585,7 +595,8 @@ void SteeringTask::evaluate(Kinematics& kin) {
     }
     kin.frame_jacobian(w.frame, Jf_);
     const Index k = static_cast<Index>(i);
-    J_.row(k) = ((w.sign * (n_.cross(d) / d2)).transpose() * skew_n * skew(u)) * Jf_.bottomRows<3>() - row_b;
+    J_.row(k).noalias() = ((w.sign * (n_.cross(d) / d2)).transpose() * skew_n * skew(u)) * Jf_.bottomRows<3>();
+    J_.row(k) -= row_b_;
     heading_[k] = wrap_angle(std::atan2(T_.row(1).dot(d), T_.row(0).dot(d)) - psi_b);
     const Vector3d p = kin.translation(w.frame) - r_ * n_ - ob;
     points_(k, 0) = h_.dot(p);
@@ -606,7 +617,7 @@ void SteeringTask::twist_now(Vector3d& out) const {
   const FrameTask& src = *twist_src_;
   Eigen::Matrix<double, 6, 1> v6 = src.twist();  // world axes
   if (feedback_ && src.computed) {  // + K·e: the twist the task commands (small-angle yaw)
-    VectorXd k = VectorXd::Zero(src.dim());
+    Eigen::Matrix<double, 6, 1> k = Eigen::Matrix<double, 6, 1>::Zero();  // a frame task has at most 6 rows
     const IndexVector& idx = src.indices();
     for (size_t r = 0; r < idx.size(); ++r) k[idx[r]] = src.gain(static_cast<Index>(r));
     const VectorXd& e = src.error();

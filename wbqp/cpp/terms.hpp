@@ -152,6 +152,7 @@ class FrameTask : public Task {
   Eigen::Matrix<double, 6, 1> twist_ = Eigen::Matrix<double, 6, 1>::Zero();
   double we_ = 1.0;
   Matrix6Xd Jf_, Jb_;
+  Matrix3Xd Jt_;  // scratch
 };
 
 /// The whole-body CoM (report eq. 20–21, with the m_j/M weights): e = c_des − c [m, world].
@@ -236,6 +237,7 @@ class ContactTask : public Task {
   std::vector<Matrix3d> R_ref_;
   std::vector<char> has_p_, has_R_;
   Matrix6Xd Jf_;
+  Matrix3Xd Jt_;  // scratch
 };
 
 /// Each wheel's spin axis parallel to the ground (§3.2): e = −nᵀu, J = (u × n)ᵀ J_ω.
@@ -273,6 +275,7 @@ class WheelFootprintTask : public Task {
   VectorXd target_;
   bool has_target_ = false;
   Matrix6Xd Jf_, Jb_;
+  Matrix3Xd Jt_;  // scratch
 };
 
 /// The CoM's ground projection inside the support polygon shrunk by a margin (report §2.5):
@@ -361,6 +364,7 @@ class SteeringTask : public Task {
   VectorXd command_, desired_, heading_, step_;
   Eigen::Matrix<double, Eigen::Dynamic, 2> points_, footprint_, rel_, limits_;
   Matrix6Xd Jf_;
+  Eigen::RowVectorXd row_b_;  // ψ̇_b's row
 };
 
 /// Report eq. 19 with the short-path sign: e (the vector part) and w_e ≥ 0 (the scalar part,

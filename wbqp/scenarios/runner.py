@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -67,6 +68,14 @@ class ScenarioResult:
     metrics: dict
     series: dict = field(default_factory=dict)
     frames: dict = field(default_factory=dict)  # mode → (mujoco.MjModel, [(label, qpos)]) for rendering
+    #: mode → (simulated time [s], wall time of its loop [s]): the loop's speed (not in the metrics, which repeat)
+    timing: dict = field(default_factory=dict)
+
+    def real_time(self) -> str:
+        """One line per mode: simulated time, wall time and their ratio (≥ 1: faster than real time)."""
+        return "\n".join(f"{mode}: {sim:.1f} s simulated in {wall:.1f} s: {sim / wall:.2f}× real time "
+                         f"({'the IK alone' if mode == KINEMATIC else 'MuJoCo, the series-elastic joints and their controllers, the IK at 1 kHz'})"
+                         for mode, (sim, wall) in self.timing.items())
 
 
 def load_scenario(path) -> Scenario:
@@ -150,13 +159,16 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
     from .wheeled import WheeledRun
 
     runs = {"pelvis_height": _PelvisRun, "com_circle": _CircleRun, "wheeled": WheeledRun}
-    metrics, series, frames = {}, {}, {}
+    metrics, series, frames, timing = {}, {}, {}, {}
     for mode in sc.modes:
         run = runs[sc.kind](robot, sc, mode, time_scale, progress)
+        start = time.perf_counter()
         metrics[mode], series[mode] = run.execute()
+        wall = time.perf_counter() - start
+        timing[mode] = (run.sim.time if run.sim is not None else run.ctrl.t + run.ctrl.dt, wall)
         frames[mode] = (run.sim.model if run.sim is not None else robot.mujoco_model(), run.frames)
     metrics = {"time_scale": time_scale, **metrics}
-    result = ScenarioResult(sc, metrics, series, frames)
+    result = ScenarioResult(sc, metrics, series, frames, timing)
     if out is not None:
         write_outputs(result, Path(out))
     return result
