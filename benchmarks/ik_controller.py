@@ -12,7 +12,8 @@ pelvis orientation / posture, joint position and velocity limits hard), with the
 
 Every backend runs the same ticks, in one process, one tick at a time in a shuffled
 order, so that machine drift hits them alike. Per backend: median and p99 of the whole
-tick (``IKController.step``) and of the solve alone, in µs, the ratio of the median tick
+tick (``IKController.step``) and of the solve alone (not for the compiled tick of the default
+backend, where it is part of one call), in µs, the ratio of the median tick
 to the ``pinv`` baseline (the report's pseudo-inverse formulation), and the worst
 joint-limit violation and contact drift over the run, and the ticks on which the backend
 failed (the controller then holds the configuration, or keeps the levels solved). The table is printed and written,
@@ -65,7 +66,7 @@ class Run:
         _, self.q = self.ctrl.step(self.q)
         self.tick.append(time.perf_counter() - t0)
         report = self.ctrl.report()
-        self.solve.append(report.timings["solve"])
+        self.solve.append(report.timings.get("solve", np.nan))  # the compiled tick has no separate solve
         self.failed += any(s in ("failed", "not solved") for s in report.status.values())
         qj = self.q[self.limits._q]
         self.viol = max(self.viol, float(np.max(self.limits.q_min - qj)), float(np.max(qj - self.limits.q_max)))
@@ -96,8 +97,10 @@ def main() -> None:
                   "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for b, r in runs.items():
             tick, solve = np.array(r.tick) * 1e6, np.array(r.solve) * 1e6
-            lines.append(f"| {b} | {np.median(tick):.0f} | {np.percentile(tick, 99):.0f} | {np.median(solve):.0f} | "
-                         f"{np.percentile(solve, 99):.0f} | {np.median(tick) / (base * 1e6):.2f} | {r.failed} | {max(r.viol, 0.0):.2e} | {r.drift:.2e} |")
+            cells = ("– (one compiled call)", "–") if np.isnan(solve).all() else (
+                f"{np.median(solve):.0f}", f"{np.percentile(solve, 99):.0f}")
+            lines.append(f"| {b} | {np.median(tick):.0f} | {np.percentile(tick, 99):.0f} | {cells[0]} | {cells[1]} | "
+                         f"{np.median(tick) / (base * 1e6):.2f} | {r.failed} | {max(r.viol, 0.0):.2e} | {r.drift:.2e} |")
         lines.append("")
     write_report(lines, args.out, "ik_controller")
 

@@ -33,7 +33,7 @@ TOL = 1e-9  # rad/s, m/s: the compiled q̇ against the oracle's
 
 
 def _compiled(ctrl) -> bool:
-    return ctrl._tick is not None and ctrl._tick.ready()
+    return ctrl._tick is not None
 
 
 # ---------------------------------------------------------------------- the model's copy
@@ -273,7 +273,6 @@ def test_a_python_term_is_merged_into_the_compiled_solve(robot):
 
     a, b = build(), build()
     ctrl, oracle = wbqp.IKController(robot, a), OracleController(robot, b, 1e-3)
-    assert _compiled(ctrl) and len(ctrl._tick.external) == 1
     q, worst = robot.home(), 0.0
     for _ in range(600):  # 6 time constants of the height's gain
         x, q_next = ctrl.step(q)
@@ -281,6 +280,7 @@ def test_a_python_term_is_merged_into_the_compiled_solve(robot):
         b.task("height").compute(1e-3)  # the oracle takes the Python term's rows as they are
         worst = max(worst, float(np.abs(x - _solve_with(oracle, b, q, ctrl.t)).max()))
         q = q_next
+    assert _compiled(ctrl) and len(ctrl._tick.external) == 1  # merged into the compiled solve
     assert worst < TOL
     assert abs(robot.frame_position("pelvis", q)[2] - b.task("height").z) < 1e-3
 
@@ -305,6 +305,31 @@ def test_the_compiled_tick_is_deterministic(robot):
             xs.append(x)
         runs.append(np.array(xs))
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_controllers_tick_in_threads(robot):
+    """The tick releases the GIL: two controllers of one robot, in two threads, give the serial runs' q̇ bitwise."""
+    import threading
+
+    def run(stack_file, out):
+        ctrl = wbqp.IKController(robot, wbqp.load_stack(stack_file, robot))
+        q = robot.home()
+        for _ in range(300):
+            x, q = ctrl.step(q)
+            out.append(x)
+
+    names = ("bench_reference", "bench_reference_conflict")
+    serial = {n: [] for n in names}
+    for n in names:
+        run(n, serial[n])
+    threaded = {n: [] for n in names}
+    threads = [threading.Thread(target=run, args=(n, threaded[n])) for n in names]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for n in names:
+        assert len(threaded[n]) == 300 and np.array_equal(np.array(threaded[n]), np.array(serial[n])), n
 
 
 def test_out_arrays_and_input_checks(robot):

@@ -144,9 +144,8 @@ class IKController:
         if self.stack.robot is not None and self.stack.robot is not self.robot:
             raise InvalidInput("a term added to the stack was built for another RobotModel than the controller's")
         t_next = (self.t + self.dt if self._ticked else 0.0) if t is None else finite_float(t, "t")
-        tick = self._tick
-        if tick is not None and tick.ready():
-            return self._compiled(tick, q, t_next, t0, out)
+        if self._tick is not None:
+            return self._compiled(self._tick, q, t_next, t0, out)
         self.robot.update(q)  # validates q (shape, finite) before anything changes
         self.t = t_next
         t1 = time.perf_counter()

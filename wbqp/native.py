@@ -88,7 +88,9 @@ class Tick:
         self.module = core
         self.robot = robot
         self.stack = stack
-        self.kin = robot.native_kinematics()
+        # its own copy of the model: controllers of one robot may tick in threads at once (the GIL is
+        # released in the tick), each on its own kinematics
+        self.kin = build_kinematics(robot.model, robot.name)
         self.core = core.Core(self.kin, settings)
         self.version = None
         self.plan_terms: list = []  # the terms in the core's plan order
@@ -120,15 +122,11 @@ class Tick:
         self.following = [t for t in self.plan_terms if t._native is not None and t._trajectory is not None]
         self.version = stack._version
 
-    def ready(self) -> bool:
-        """Re-plan if the stack changed; True (every stack runs on the compiled tick)."""
+    def step(self, q, t: float, dt: float, x: np.ndarray, q_next: np.ndarray) -> int:
+        """Re-plan if the stack changed, sample the trajectories, compute the Python terms' rows,
+        then the compiled tick: writes x (nv,) and q_next (nq,); returns the core's code."""
         if self.version != self.stack._version:
             self.replan()
-        return True
-
-    def step(self, q, t: float, dt: float, x: np.ndarray, q_next: np.ndarray) -> int:
-        """Sample the trajectories, compute the Python terms' rows, then the compiled tick; its code
-        (:meth:`ready` first)."""
         for term in self.following:
             term._follow(t)
         if self.external:

@@ -171,6 +171,17 @@ class Term:
         self._active = bool(value)
         self._changed()
 
+    @property
+    def _computed(self) -> bool:
+        """Whether the term has computed its rows (errors() reports nothing before)."""
+        return self._native.computed if self._native is not None else self._done
+
+    @_computed.setter
+    def _computed(self, value: bool) -> None:
+        if self._native is not None:
+            self._native.computed = value
+        self._done = value
+
     def _changed(self) -> None:
         """The term's place in a compiled tick changed (activation, its twin replaced): its stack re-plans."""
         if self._stack is not None:

@@ -54,16 +54,6 @@ class Constraint(Term):
         self._value = g
 
     @property
-    def _computed(self) -> bool:
-        return self._native.computed if self._native is not None else self._done
-
-    @_computed.setter
-    def _computed(self, value: bool) -> None:
-        if self._native is not None:
-            self._native.computed = value
-        self._done = value
-
-    @property
     def max_gain(self) -> float:
         return self._gain
 

@@ -45,7 +45,12 @@ bool Core::layout_changed() const {
 void Core::allocate() {
   int top = 0;
   for (const Entry& en : entries_) top = std::max(top, en.level);
-  groups_.assign(static_cast<size_t>(top) + 1, Group());
+  groups_.resize(static_cast<size_t>(top) + 1);  // the buffers keep their memory where the sizes stay
+  for (Group& g : groups_) {
+    g.m_eq = g.m_in = 0;
+    g.damping = 0.0;
+    g.step_limit = kInf;
+  }
   for (Entry& en : entries_) {
     en.m_eq = en.term->A.rows();
     en.m_in = en.term->C.rows();

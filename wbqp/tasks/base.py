@@ -123,16 +123,6 @@ class Task(Term):
     def error(self, value: np.ndarray) -> None:
         self._error = value
 
-    @property
-    def _computed(self) -> bool:
-        return self._native.computed if self._native is not None else self._done
-
-    @_computed.setter
-    def _computed(self, value: bool) -> None:
-        if self._native is not None:
-            self._native.computed = value
-        self._done = value
-
     def _gain_check(self) -> None:
         g = getattr(self, "_gain", None)
         if isinstance(g, np.ndarray) and g.shape != self.indices.shape:

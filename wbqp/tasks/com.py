@@ -43,9 +43,11 @@ class CoM(Task):
 
         ``velocity``: its rate [m/s], same shapes. Rows not selected keep their target.
         """
-        if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and velocity is None \
-                and self._native.set_target_checked(value):  # the fast path: a finite (3,) array, checked in C++
-            self._velocity = self._set_velocity(None)
+        if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and (
+                velocity is None or (type(velocity) is np.ndarray and velocity.shape == (3,)
+                                     and velocity.dtype == np.float64 and np.isfinite(velocity).all())) \
+                and self._native.set_target_checked(value):  # the fast path: finite (3,) arrays
+            self._velocity = self._set_velocity(None) if velocity is None else velocity.copy()
             return
         v = finite_vector(value, "target", owner=self.name)
         if v.shape[0] == 3:

@@ -135,13 +135,18 @@ class Frame(Task):
         ``velocity``: the target's twist [v (m/s), ω (rad/s)] in base axes, (6,), or the
         task's part only ((3,) for a position- or orientation-only task).
         """
-        if velocity is None:  # the fast paths: a pin.SE3 for a full pose, a position array; checked in C++
-            if isinstance(value, pin.SE3) and self.position and self.orientation:
-                if not self._native.set_pose_target(value.translation, value.rotation):
-                    raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
-                if self._moving:
-                    self._set_twist(np.zeros(6))
-                return
+        fast_twist = velocity is None or (type(velocity) is np.ndarray and velocity.shape == (6,)
+                                          and velocity.dtype == np.float64 and np.isfinite(velocity).all())
+        if fast_twist and isinstance(value, pin.SE3) and self.position and self.orientation:
+            # the fast path of a full pose (and its twist): checked in C++
+            if not self._native.set_pose_target(value.translation, value.rotation):
+                raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
+            if velocity is not None:
+                self._set_twist(velocity.copy())
+            elif self._moving:
+                self._set_twist(np.zeros(6))
+            return
+        if velocity is None:  # the fast path of a position array: checked in C++
             if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and self.position:
                 if self._native.set_position_checked(value):
                     if self._moving:
