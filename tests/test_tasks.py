@@ -6,6 +6,8 @@ here against finite differences of their error (tasks) or value (inequality cons
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -53,7 +55,7 @@ def _fd_check(robot, term, rng):
 
 @pytest.mark.parametrize("type_name", [n for n, c in registered().items() if c.has_error])
 def test_jacobian_matches_finite_differences(robot, type_name):
-    rng = np.random.default_rng(abs(hash(type_name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(type_name.encode()))  # the same configurations every run
     for term in registered()[type_name].examples(robot):
         worst = _fd_check(robot, term, rng)
         assert worst < 1e-6, f"{term!r}: Jacobian vs finite differences, worst relative error {worst:.2e}"
