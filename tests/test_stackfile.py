@@ -143,3 +143,31 @@ def test_a_robot_given_by_its_path_matches_the_robot(robot, tmp_path):
     text = GOOD.replace("robot: centauro", f"robot: {robot.source}")
     stack = wbqp.load_stack(_write(tmp_path, text), robot)
     assert stack.robot is robot
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (b"levels: [\xff\xfe]\n", "is not UTF-8 text (byte 9"),
+    (b"tasks: " + b"[" * 500 + b"]" * 500 + b"\n", "nested deeper than 32 levels"),
+    (b"tasks:\n  ? [a, b]\n  : 1\n", "a key must be a plain name or number, not a list"),
+    (b"robot: !!bool centauro\n", "explicit tag tag:yaml.org,2002:bool is not allowed"),
+    (b"dt: !!float abc\n", "explicit tag tag:yaml.org,2002:float is not allowed"),
+    (b"dt: !!timestamp x\n", "explicit tag"),
+    (b"dt: !!map 1\n", "explicit tag"),
+    (b"a: &a [x, x, x, x, x, x, x, x, x, x]\n" + b"".join(
+        f"{c}: &{c} [{', '.join(['*' + chr(ord(c) - 1)] * 10)}]\n".encode() for c in "bcdefghij") + b"tasks: *j\n",
+     "expands to more than 20000 YAML nodes"),
+    (b"dt: 0.001\ntasks: {c: {type: CoM, indices: [9223372036854775808]}}\n", "key 'tasks.c.indices.0'"),
+    (b"dt: 1" + b"0" * 30 + b"\ntasks: {}\n", "key 'dt': an integer beyond"),
+])
+def test_a_malformed_file_gets_a_clear_error_before_anything_is_built(robot, tmp_path, content, fragment):
+    """Issue 13's stack-file cases that leaked an exception from YAML or numpy, or hung (billion laughs)."""
+    import time
+
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(content)
+    start = time.perf_counter()
+    with pytest.raises(wbqp.StackFileError) as info:
+        wbqp.load_stack(path, robot)
+    assert time.perf_counter() - start < 2.0
+    assert str(path) in str(info.value) and fragment in str(info.value), str(info.value)
+    assert len(str(info.value)) < 500

@@ -43,13 +43,114 @@ _ALIASES = {"Cartesian": "Frame", "Com": "CoM", "Postural": "Posture"}
 _INTERNAL = {"self", "robot", "name", "default_disabled"}
 
 
+#: bounds on what a stack file may be before anything is built from it
+MAX_BYTES = 1 << 20  # 1 MiB
+MAX_DEPTH = 32  # nested mappings and sequences
+MAX_NODES = 20_000  # YAML nodes once anchors and aliases are expanded
+MAX_INT = 2**53  # integers beyond ±2^53 are not exact as floats (and overflow numpy's int64 past 2^63)
+ECHO = 200  # characters of an offending value echoed in a message
+
+
+def _echo(value) -> str:
+    """``repr(value)``, cut to about ECHO characters."""
+    text = repr(value)
+    return text if len(text) <= ECHO else text[: ECHO - 12] + f"… ({len(text)} chars)"
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """YAML's safe loader, refusing duplicate keys (plain YAML keeps the last one silently)."""
+    """YAML's safe loader for stack files: no explicit tags, no complex or duplicate keys, bounded depth.
+
+    Plain YAML keeps the last of duplicate keys silently, builds Python objects from explicit
+    tags (``!!timestamp``, ``!!float abc`` …) and recurses without bound on deep nesting.
+    """
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        tag = getattr(event, "tag", None)
+        if not isinstance(event, yaml.AliasEvent) and tag not in (None, "!"):
+            raise yaml.constructor.ConstructorError(None, None, f"explicit tag {tag} is not allowed in a stack file",
+                                                    event.start_mark)
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise yaml.constructor.ConstructorError(None, None, f"nested deeper than {MAX_DEPTH} levels",
+                                                    event.start_mark)
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def _expanded_size(node, budget: int) -> int:
+    """The number of nodes with aliases expanded, counted up to ``budget`` (a billion laughs stops early)."""
+    count, stack = 0, [node]
+    while stack and count <= budget:
+        n = stack.pop()
+        count += 1
+        if isinstance(n, yaml.SequenceNode):
+            stack.extend(n.value)
+        elif isinstance(n, yaml.MappingNode):
+            for k, v in n.value:
+                stack.extend((k, v))
+    return count
+
+
+def _big_int(data, where: str = ""):
+    """The key path of the first integer beyond ±MAX_INT in ``data`` (None if there is none)."""
+    if isinstance(data, bool):
+        return None
+    if isinstance(data, int):
+        return (where or "<top>") if abs(data) > MAX_INT else None
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for k, v in items:
+        found = _big_int(v, f"{where}.{k}" if where else str(k))
+        if found is not None:
+            return found
+    return None
+
+
+def read_yaml(path: Path):
+    """A stack or scenario file's data, read within the bounds above; every refusal a StackFileError."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise StackFileError(path, f"cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_BYTES:
+        raise StackFileError(path, f"is {len(raw)} bytes; a stack file is at most {MAX_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise StackFileError(path, f"is not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r})") from None
+    loader = _StrictLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is not None and _expanded_size(node, MAX_NODES) > MAX_NODES:
+            raise StackFileError(path, f"expands to more than {MAX_NODES} YAML nodes (anchors and aliases)")
+        data = loader.construct_document(node) if node is not None else None
+    except yaml.YAMLError as exc:
+        raise StackFileError(path, f"not valid YAML: {_cut(str(exc))}") from None
+    except RecursionError:
+        raise StackFileError(path, "not valid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
+    big = _big_int(data)
+    if big is not None:
+        raise StackFileError(path, f"an integer beyond ±2^53 (not exact as a number of the stack)", key=big)
+    return data
+
+
+def _cut(text: str, n: int = 2 * ECHO) -> str:
+    return text if len(text) <= n else text[: n - 12] + f"… ({len(text)} chars)"
 
 
 def _no_duplicates(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
+        if not isinstance(key_node, yaml.ScalarNode):
+            raise yaml.constructor.ConstructorError(None, None, "a key must be a plain name or number, not a "
+                                                    f"{'list' if isinstance(key_node, yaml.SequenceNode) else 'mapping'}",
+                                                    key_node.start_mark)
         key = loader.construct_object(key_node, deep=deep)
         if key in seen:
             raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
@@ -89,10 +190,7 @@ def load_stack(path, robot=None) -> Stack:
     :class:`wbqp.Stack` carries the file's ``dt`` and ``backend`` as the controller's defaults.
     """
     path = resolve_stack_path(path)
-    try:
-        data = yaml.load(path.read_text(), Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.YAMLError as exc:
-        raise StackFileError(path, f"not valid YAML: {exc}") from None
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise StackFileError(path, f"a stack file is a mapping with keys {', '.join(_TOP_KEYS)}; got {type(data).__name__}")
     if "scenario" in data:
@@ -104,14 +202,15 @@ def load_stack(path, robot=None) -> Stack:
     robot = _robot(path, data, robot)
     dt = data.get("dt")
     if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not np.isfinite(dt) or dt <= 0):
-        raise StackFileError(path, f"dt must be a positive number of seconds, got {dt!r}", key="dt")
+        raise StackFileError(path, f"dt must be a positive number of seconds, got {_echo(dt)}", key="dt")
     backend = data.get("backend")
     if backend is not None:
         from .hqp import backends
 
         valid = ["default", *backends()]
         if backend not in valid:
-            raise StackFileError(path, f"unknown backend {backend!r}; valid (closest first): {_valid(backend, valid)}", key="backend")
+            raise StackFileError(path, f"unknown backend {_echo(backend)}; valid (closest first): {_valid(backend, valid)}",
+                                 key="backend")
     defs = data.get("tasks")
     if not isinstance(defs, dict) or not defs:
         raise StackFileError(path, "'tasks' must be a mapping of task names to definitions (type + fields)", key="tasks")

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from ..errors import InvalidInput, StackFileError
 from ..stackfile import load_stack
@@ -80,13 +79,10 @@ class ScenarioResult:
 
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file (a path or the name of a shipped one)."""
-    from ..stackfile import resolve_stack_path
+    from ..stackfile import read_yaml, resolve_stack_path
 
     path = resolve_stack_path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise StackFileError(path, f"not valid YAML: {exc}") from None
+    data = read_yaml(path)  # the stack files' bounds: UTF-8, size, depth, no tags, no complex keys
     if not isinstance(data, dict) or "scenario" not in data:
         raise StackFileError(path, f"a scenario file has a 'scenario' key, one of {sorted(_KEYS)}", key="scenario")
     kind = data["scenario"]
