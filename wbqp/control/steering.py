@@ -53,7 +53,7 @@ from ..errors import InvalidInput
 from ..terms import finite_array, finite_float
 
 #: m: beyond this ICR distance from the pelvis, eq. 28 is used instead of the ICR form (eq. 27).
-ICR_MAX = 1.0e3
+ICR_MAX = 1.0e3  # the compiled steering_angles uses the same bound (kIcrMax, wbqp/cpp/terms.cpp)
 
 
 def wrap(angle):
