@@ -217,3 +217,31 @@ def test_fixed_base_counts_the_root_link_in_mass_and_com(robot):
     q_fixed = q_float[7:]
     np.testing.assert_allclose(fixed.com(q_fixed), robot.com(q_float), atol=1e-12)
     np.testing.assert_allclose(fixed.com_jacobian(q_fixed), robot.com_jacobian(q_float)[:, 6:], atol=1e-12)
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda r: "abc", "got str"),
+    (lambda r: {"a": 1.0}, "got dict"),
+    (lambda r: np.ones(r.nq, dtype=complex), "array of complex128"),
+    (lambda r: np.ones(r.nq, dtype=bool), "array of bool"),
+    (lambda r: ["1"] * r.nq, "array of <U1"),
+])
+def test_a_configuration_must_be_real_numbers(robot, make, fragment):
+    """Issue 13's API cases: strings, mappings, complex and boolean arrays were cast or leaked TypeError/ValueError."""
+    q = make(robot)
+    with pytest.raises(wbqp.InvalidInput, match=f"q must be {robot.nq} real numbers.*{fragment}"):
+        robot.update(q)
+    ctrl = wbqp.IKController(robot, wbqp.load_stack("bench_reference", robot))
+    with pytest.raises(wbqp.InvalidInput, match=f"q must be {robot.nq} real numbers"):
+        ctrl.step(q)
+
+
+def test_integrate_and_random_configuration_refuse_what_they_cannot_use(robot):
+    for dt in (np.nan, np.inf, -np.inf, "0.1", True):
+        with pytest.raises(wbqp.InvalidInput, match="dt must be a finite number of seconds"):
+            robot.integrate(robot.home(), np.zeros(robot.nv), dt)
+    with pytest.raises(wbqp.InvalidInput, match="rng must be a numpy.random.Generator"):
+        robot.random_configuration(None)
+    for spread in (np.nan, np.inf, -1.0):
+        with pytest.raises(wbqp.InvalidInput, match="spread must be a finite number"):
+            robot.random_configuration(np.random.default_rng(0), spread=spread)

@@ -152,8 +152,14 @@ class RobotModel:
     def random_configuration(self, rng: np.random.Generator, spread: float = 1.0) -> np.ndarray:
         """A random configuration: base pose near home, bounded joints uniform in their limits.
 
-        ``spread`` scales the base offset [m, rad] and the range drawn for unbounded joints [rad].
+        ``spread`` (finite, ≥ 0) scales the base offset [m, rad] and the range drawn for unbounded
+        joints [rad]; ``rng`` is a ``numpy.random.Generator``.
         """
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidInput(f"rng must be a numpy.random.Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
+        if isinstance(spread, bool) or not isinstance(spread, (int, float, np.floating, np.integer)) \
+                or not np.isfinite(spread) or spread < 0:
+            raise InvalidInput(f"spread must be a finite number ≥ 0, got {spread!r}")
         q = self.home()
         for name in self.actuated_joint_names:
             j = self.model.joints[self._joint_ids[name]]
@@ -172,8 +178,10 @@ class RobotModel:
         return q
 
     def integrate(self, q: np.ndarray, v: np.ndarray, dt: float = 1.0) -> np.ndarray:
-        """q ⊕ v·dt on the configuration manifold (v in rad/s, m/s; dt in s)."""
-        return pin.integrate(self.model, self._check_q(q), self._check_v(v) * dt)
+        """q ⊕ v·dt on the configuration manifold (v in rad/s, m/s; dt in s, finite)."""
+        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)) or not np.isfinite(dt):
+            raise InvalidInput(f"dt must be a finite number of seconds, got {dt!r}")
+        return pin.integrate(self.model, self._check_q(q), self._check_v(v) * float(dt))
 
     def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
         """The tangent vector (nv,) that carries q0 to q1 in unit time: q1 = q0 ⊕ difference."""
@@ -361,7 +369,14 @@ class RobotModel:
 
 
 def _finite_vector(x, n: int, name: str, hint: str = "") -> np.ndarray:
-    """``x`` as a float array of shape (n,) with finite entries, or InvalidInput naming it."""
+    """``x`` as a float array of shape (n,) with finite entries, or InvalidInput naming it.
+
+    Real numbers only: strings, mappings, booleans and complex values are refused, not cast.
+    """
+    kind = getattr(np.asarray(x) if not isinstance(x, (str, bytes, dict)) else None, "dtype", None)
+    if kind is None or kind.kind not in "fiu":
+        what = type(x).__name__ if kind is None else f"an array of {kind}"
+        raise InvalidInput(f"{name} must be {n} real numbers{hint}, got {what}")
     x = np.asarray(x, dtype=float)
     if x.shape != (n,):
         raise InvalidInput(f"{name} has shape {x.shape}, expected ({n},){hint}")
