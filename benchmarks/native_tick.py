@@ -37,8 +37,10 @@ import pinocchio as pin
 
 import wbqp
 
+from ._report import write_report
 from ._ticks import DT, PelvisSine, WbqpTick, reference_stack
 from .peers import PlacoTick
+from .suite import _single_threaded
 
 ROOT = Path(__file__).resolve().parents[1]
 FAILED = ("failed", "not solved")
@@ -140,14 +142,8 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=300)
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     args = parser.parse_args()
-    try:
-        from threadpoolctl import threadpool_limits
-        limits = threadpool_limits(1)
-    except ImportError:  # pragma: no cover
-        limits = None
-    res = run(args.ticks, args.warmup)
-    if limits is not None:
-        limits.unregister()
+    with _single_threaded({}):
+        res = run(args.ticks, args.warmup)
     base = res["placo"]["median"]
     date = datetime.date.today().isoformat()
     lines = [f"# native_tick — {date}", "",
@@ -162,10 +158,7 @@ def main() -> None:
         qp, failed = ("", "") if name == "placo" else (f"{r['qp']:.0%}", str(r["failed"]))
         lines.append(f"| {name} | {r['median']:.0f} | {r['p99']:.0f} | {r['p99'] / r['median']:.2f} | "
                      f"{r['median'] / base:.2f} | {bar} | {qp} | {failed} |")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"native_tick_{date}.md").write_text(text + "\n")
+    write_report(lines, args.out, "native_tick")
 
 
 if __name__ == "__main__":

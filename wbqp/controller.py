@@ -185,11 +185,10 @@ class IKController:
         status, info = {k: "optimal" for k in numbers}, {}
         if code != codes["OK"]:
             info = tick.core.info()
-            exc = self._failure(code, codes, info, len(numbers))
+            exc = self._failure(code, codes, info)
             if self.on_failure == "raise":
                 raise exc
-            failed = info["failed_level"] if code == codes["LEVEL_FAILED"] else 1
-            level = min(failed, len(numbers)) if code == codes["LEVEL_FAILED"] else 1
+            level = min(info["failed_level"], len(numbers)) if code == codes["LEVEL_FAILED"] else 1
             if code == codes["INFEASIBLE_HARD"]:
                 log.warning("t = %.4f s: %s; holding the configuration (q̇ = 0)", self.t, exc)
                 status = {k: "failed" for k in numbers}
@@ -209,7 +208,7 @@ class IKController:
         return self.qdot, q_next.copy()
 
     @staticmethod
-    def _failure(code: int, codes: dict, info: dict, p: int):
+    def _failure(code: int, codes: dict, info: dict):
         if code == codes["INFEASIBLE_HARD"]:
             return InfeasibleHardConstraints(f"the hard rows admit no solution (native: {info['message']})")
         if code == codes["LEVEL_FAILED"]:

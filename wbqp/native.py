@@ -117,7 +117,6 @@ class Tick:
         self.plan_terms = [t for t, _, _ in terms]
         for term in self.plan_terms:
             term._bind()
-        self.twins = [t._native for t in self.plan_terms]  # kept alive while the core points at them
         self.external = external
         self.following = [t for t in self.plan_terms if t._native is not None and t._trajectory is not None]
         self.version = stack._version

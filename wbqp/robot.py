@@ -157,8 +157,7 @@ class RobotModel:
         """
         if not isinstance(rng, np.random.Generator):
             raise InvalidInput(f"rng must be a numpy.random.Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
-        if isinstance(spread, bool) or not isinstance(spread, (int, float, np.floating, np.integer)) \
-                or not np.isfinite(spread) or spread < 0:
+        if not _finite_number(spread) or spread < 0:
             raise InvalidInput(f"spread must be a finite number ≥ 0, got {spread!r}")
         q = self.home()
         for name in self.actuated_joint_names:
@@ -179,7 +178,7 @@ class RobotModel:
 
     def integrate(self, q: np.ndarray, v: np.ndarray, dt: float = 1.0) -> np.ndarray:
         """q ⊕ v·dt on the configuration manifold (v in rad/s, m/s; dt in s, finite)."""
-        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)) or not np.isfinite(dt):
+        if not _finite_number(dt):
             raise InvalidInput(f"dt must be a finite number of seconds, got {dt!r}")
         return pin.integrate(self.model, self._check_q(q), self._check_v(v) * float(dt))
 
@@ -373,16 +372,21 @@ def _finite_vector(x, n: int, name: str, hint: str = "") -> np.ndarray:
 
     Real numbers only: strings, mappings, booleans and complex values are refused, not cast.
     """
-    kind = getattr(np.asarray(x) if not isinstance(x, (str, bytes, dict)) else None, "dtype", None)
-    if kind is None or kind.kind not in "fiu":
-        what = type(x).__name__ if kind is None else f"an array of {kind}"
+    arr = None if isinstance(x, (str, bytes, dict)) else np.asarray(x)
+    if arr is None or arr.dtype.kind not in "fiu":
+        what = type(x).__name__ if arr is None else f"an array of {arr.dtype}"
         raise InvalidInput(f"{name} must be {n} real numbers{hint}, got {what}")
-    x = np.asarray(x, dtype=float)
+    x = arr.astype(float, copy=False)
     if x.shape != (n,):
         raise InvalidInput(f"{name} has shape {x.shape}, expected ({n},){hint}")
     if not np.all(np.isfinite(x)):
         raise InvalidInput(f"{name} has non-finite entries at {np.flatnonzero(~np.isfinite(x)).tolist()}")
     return x
+
+
+def _finite_number(x) -> bool:
+    """``x`` is a finite real number (not a bool, a string or an array)."""
+    return not isinstance(x, bool) and isinstance(x, (int, float, np.floating, np.integer)) and bool(np.isfinite(x))
 
 
 def _unit_normal(normal) -> np.ndarray:

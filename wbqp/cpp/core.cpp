@@ -6,6 +6,17 @@
 
 namespace wbqp {
 
+namespace {
+// finite rows, and bounds that admit a value: lower ≤ upper, no +inf lower, no −inf upper (NaN fails)
+bool rows_ok(const RowMatrixXd& A, const VectorXd& b, const RowMatrixXd& C, const VectorXd& lower,
+             const VectorXd& upper) {
+  if (!std::isfinite(A.sum() + b.sum() + C.sum())) return false;
+  for (Index r = 0; r < lower.size(); ++r)
+    if (!(lower[r] <= upper[r]) || lower[r] == kInf || upper[r] == -kInf) return false;
+  return true;
+}
+}  // namespace
+
 Core::Core(Kinematics& kin, const Settings& settings) : kin_(kin), solver_(settings) {
   xdt_.setZero(kin.nv());
   empty_.E.setZero(1, kin.nv());
@@ -145,11 +156,7 @@ bool Core::fill(Index gi) {
       else g.w[wj++] = w;
     }
   }
-  // one finiteness check for every row, and lower ≤ upper with no +inf lower nor −inf upper
-  if (!std::isfinite(g.E.sum() + g.e.sum() + g.C.sum())) return false;
-  for (Index r = 0; r < g.m_in; ++r)
-    if (!(g.lo[r] <= g.hi[r]) || g.lo[r] == kInf || g.hi[r] == -kInf) return false;
-  return true;
+  return rows_ok(g.E, g.e, g.C, g.lo, g.hi);  // one finiteness check for every row of the level
 }
 
 int Core::first_bad(Index gi) const {
@@ -157,10 +164,7 @@ int Core::first_bad(Index gi) const {
     const Entry& en = entries_[k];
     if (en.level != gi) continue;
     const Term& t = *en.term;
-    bool ok = std::isfinite(t.A.sum() + t.b.sum() + t.C.sum());
-    for (Index r = 0; ok && r < en.m_in; ++r)
-      ok = t.lower[r] <= t.upper[r] && t.lower[r] != kInf && t.upper[r] != -kInf;
-    if (!ok) return static_cast<int>(k);
+    if (!rows_ok(t.A, t.b, t.C, t.lower, t.upper)) return static_cast<int>(k);
   }
   return -1;
 }

@@ -47,18 +47,18 @@ class Buffers {
     for (Py_buffer& b : held_) PyBuffer_Release(&b);
     held_.clear();
   }
-  // a float64, C-contiguous array of `ndim` dimensions, or throws
-  const double* get(nb::handle h, int ndim, Py_ssize_t* shape, const char* what) {
+  // a float64, C-contiguous array of `ndim` dimensions (writable if asked), or throws
+  double* get(nb::handle h, int ndim, Py_ssize_t* shape, const char* what, bool writable = false) {
     held_.emplace_back();
     Py_buffer& b = held_.back();
-    if (PyObject_GetBuffer(h.ptr(), &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) {
+    if (PyObject_GetBuffer(h.ptr(), &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) {
       held_.pop_back();
       PyErr_Clear();
       throw nb::type_error(what);
     }
     if (b.ndim != ndim || b.itemsize != 8 || !b.format || std::strcmp(b.format, "d") != 0) throw nb::type_error(what);
     for (int i = 0; i < ndim; ++i) shape[i] = b.shape[i];
-    return static_cast<const double*>(b.buf);
+    return static_cast<double*>(b.buf);
   }
 
  private:
@@ -152,35 +152,22 @@ RowsArray rows_view(const wbqp::RowMatrixXd& m) {
 }
 RowsArray vec_view(const wbqp::VectorXd& v) { return RowsArray(v.data(), {static_cast<size_t>(v.size())}, nb::handle()); }
 
-// A float64 C-contiguous 1-d buffer of `size` entries, held for the scope (nullptr: not one).
-struct Vec {
-  Py_buffer b{};
-  bool held = false;
-  double* get(nb::handle h, Index size, bool writable) {
-    if (PyObject_GetBuffer(h.ptr(), &b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) != 0) {
-      PyErr_Clear();
-      return nullptr;
-    }
-    held = true;
-    if (b.ndim != 1 || b.itemsize != 8 || !b.format || std::strcmp(b.format, "d") != 0 || b.shape[0] != size)
-      return nullptr;
-    return static_cast<double*>(b.buf);
-  }
-  ~Vec() {
-    if (held) PyBuffer_Release(&b);
-  }
-};
-
 // Core.step(q, t, dt, x, q_next) -> code; q, x, q_next float64 C-contiguous (−1: an array is not).
 int core_step(wbqp::Core& core, const wbqp::Kinematics& kin, nb::handle q, double t, double dt, nb::handle x,
               nb::handle q_next) {
-  Vec vq, vx, vn;
-  const double* pq = vq.get(q, kin.nq(), false);
-  double* px = vx.get(x, kin.nv(), true);
-  double* pn = vn.get(q_next, kin.nq(), true);
-  if (!pq || !px || !pn) return -1;
-  nb::gil_scoped_release release;
-  return core.step(pq, t, dt, px, pn);
+  Buffers bufs;
+  bufs.reserve(3);
+  Py_ssize_t sq, sx, sn;
+  try {
+    const double* pq = bufs.get(q, 1, &sq, "q");
+    double* px = bufs.get(x, 1, &sx, "x", true);
+    double* pn = bufs.get(q_next, 1, &sn, "q_next", true);
+    if (sq != kin.nq() || sx != kin.nv() || sn != kin.nq()) return -1;
+    nb::gil_scoped_release release;
+    return core.step(pq, t, dt, px, pn);
+  } catch (const nb::builtin_exception&) {  // Buffers::get: not a float64 C-contiguous 1-d array
+    return -1;
+  }
 }
 
 nb::dict core_info(const wbqp::Core& core) {
@@ -212,10 +199,8 @@ void bind_tick(nb::module_& m) {
       .def("idx_q", &Kinematics::idx_q)
       .def("idx_v", &Kinematics::idx_v)
       .def("update", [](Kinematics& k, nb::handle q) {
-        Vec v;
-        const double* p = v.get(q, k.nq(), false);
-        if (!p) throw nb::type_error("q must be a float64 C-contiguous array of nq entries");
-        k.update(p);
+        Buffers bufs;
+        k.update(vector(bufs, q, k.nq(), "q must have nq entries"));
       })
       .def("translation", [](const Kinematics& k, Index f) { return Vector3d(k.translation(f)); })
       .def("rotation", [](const Kinematics& k, Index f) { return Matrix3d(k.rotation(f)); })

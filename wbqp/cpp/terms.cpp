@@ -112,10 +112,14 @@ void Task::compute(Kinematics& kin, double, double) {
     const Index i = idx_[static_cast<size_t>(r)];
     const double k = gains_.size() ? gains_[r] : gain_;
     b[r] = ff ? k * scaled_[i] + ffbuf_[i] : k * scaled_[i];
-    A.row(r) = J_.row(i);
   }
-  for (Index c : mask_) A.col(c).setZero();
+  select_rows();
   computed = true;
+}
+
+void Task::select_rows() {
+  for (size_t r = 0; r < idx_.size(); ++r) A.row(static_cast<Index>(r)) = J_.row(idx_[r]);
+  for (Index c : mask_) A.col(c).setZero();
 }
 
 // ------------------------------------------------------------------ FrameTask (eq. 17–19, 22–23)
@@ -674,11 +678,10 @@ void SteeringTask::compute(Kinematics& kin, double dt, double) {
   const IndexVector& idx = indices();
   for (size_t r = 0; r < idx.size(); ++r) {
     const Index i = idx[r], row = static_cast<Index>(r);
-    A.row(row) = J_.row(i);
     const double bound = rate_limit_ * std::abs(J_(i, wheels_[static_cast<size_t>(i)].steer_v));
     b[row] = std::min(std::max(step_[i] / dt + gain(row) * e_[i], -bound), bound);
   }
-  for (Index c : mask()) A.col(c).setZero();
+  select_rows();
   computed = true;
 }
 

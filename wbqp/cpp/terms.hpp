@@ -85,7 +85,6 @@ class Task : public Term {
   const VectorXd& error() const { return e_; }
   const RowMatrixXd& jacobian() const { return J_; }  // J (dim × nv), before the row selection and the mask
   const IndexVector& indices() const { return idx_; }
-  const IndexVector& mask() const { return mask_; }
 
  protected:
   /// e (dim) and J (dim × nv) with ė = ė_des − J q̇, at kin's configuration.
@@ -94,6 +93,8 @@ class Task : public Term {
   virtual void scale_error(VectorXd& out) const { out = e_; }
   /// ė_des in the error's coordinates into out; false when it is zero.
   virtual bool feedforward(VectorXd& out) const;
+  /// A = J[rows] with the masked columns zeroed (b is the caller's).
+  void select_rows();
 
   Index dim_, nv_;
   VectorXd e_;

@@ -40,7 +40,6 @@ class Task(Term):
                  active: bool = True, default_disabled: Sequence[str] = ()):
         super().__init__(robot, name, active=active)
         self._default_disabled = tuple(default_disabled)
-        self._velocity_checked, self._velocity_zero = None, True
         self._velocity = np.zeros(self.dim)  # feed-forward ė_des, full dimension (replaced, never written in place)
         self.error = np.zeros(self.dim)  # this tick's e (full dimension)
         self._computed = False  # no tick yet: errors() reports nothing
@@ -161,10 +160,7 @@ class Task(Term):
 
     def feedforward(self) -> np.ndarray | None:
         """ė_des (dim,): the target's velocity in the error's coordinates (subclasses may map it); None for zero."""
-        v = self._velocity
-        if v is not self._velocity_checked:  # a new feed-forward: is it zero?
-            self._velocity_checked, self._velocity_zero = v, not v.any()
-        return None if self._velocity_zero else v
+        return None if self._ff_zero else self._ff  # zero or not: decided once, when it is set
 
     # ------------------------------------------------------------------ rows
     def compute(self, dt: float, t: float = 0.0) -> None:
