@@ -417,7 +417,15 @@ class Oracle:
             g = robot.q[term._q]
             C = np.zeros((len(term.joints), robot.nv))
             C[np.arange(len(term.joints)), [robot.v_index(j) for j in term.joints]] = 1.0
-            return g, (C, term.gain * (term.q_min - g), term.gain * (term.q_max - g))
+            v_lo, v_hi = term.speed_range()  # outside its range a joint comes back at its velocity limit
+            below, above = term.q_min - g, term.q_max - g
+            lower, upper = term.gain * below, term.gain * above
+            under, over = below > 0, above < 0
+            lower[under] = np.minimum(below[under] / self.dt, v_hi[under])
+            upper[under] = np.maximum(upper[under], lower[under])
+            upper[over] = np.maximum(above[over] / self.dt, v_lo[over])
+            lower[over] = np.minimum(lower[over], upper[over])
+            return g, (C, lower, upper)
         if isinstance(term, constraints.JointVelocityLimits):
             C = np.zeros((len(term.joints), robot.nv))
             C[np.arange(len(term.joints)), [robot.v_index(j) for j in term.joints]] = 1.0

@@ -183,9 +183,12 @@ def test_the_weighted_backend_trades_priority_away(robot):
 
 
 def test_infeasible_hard_constraints_hold_the_posture(robot, caplog):
+    # hard rows that contradict each other: the pelvis driven down at 1 m/s with the wheels
+    # held and every joint limited to a thousandth of its speed
+    pelvis = Pelvis(robot)
+    stack = wbqp.Stack([Posture(robot)], [Contact(robot), pelvis, JointVelocityLimits(robot, scale=1e-3)])
     q = robot.home()
-    q[robot.q_index("knee_pitch_1")] = robot.model.upperPositionLimit[robot.q_index("knee_pitch_1")] + 1.0
-    stack = wbqp.Stack([Posture(robot)], [JointPositionLimits(robot), JointVelocityLimits(robot)])
+    pelvis.set_target(robot.frame_placement("pelvis", q), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
     ctrl = wbqp.IKController(robot, stack)
     with caplog.at_level(logging.WARNING, logger="wbqp.controller"):
         qdot, q_next = ctrl.step(q)
@@ -194,6 +197,46 @@ def test_infeasible_hard_constraints_hold_the_posture(robot, caplog):
     assert set(ctrl.report().status.values()) == {"failed"}
     with pytest.raises(wbqp.hqp.InfeasibleHardConstraints):
         wbqp.IKController(robot, stack, on_failure="raise").step(q)
+
+
+def _outside(robot, lim, q) -> np.ndarray:
+    """Each bounded joint's distance outside its range [rad] (0 inside)."""
+    qj = q[lim._q]
+    return np.maximum(0.0, np.maximum(lim.q_min - qj, qj - lim.q_max))
+
+
+def test_joints_outside_their_limits_come_back_at_the_velocity_limits(robot):
+    # 200 random configurations of the balance stack, one in four with joints pushed up to
+    # 1.5 rad outside their range (a fault, a push): no tick fails, every command is finite,
+    # the joints move back at their velocity limits and are inside within the time those allow
+    stack = wbqp.load_stack("centauro_balance", robot)
+    lim, vel = stack.task("joint_limits"), stack.task("velocity_limits")
+    speed = lim.speed_range()[1]
+    assert np.allclose(speed, vel.v_max[[vel.joints.index(j) for j in lim.joints]])
+    rng = np.random.default_rng(13)
+    ctrl = wbqp.IKController(robot, stack, on_failure="raise")
+    qdot, q_next = np.zeros(robot.nv), np.zeros(robot.nq)
+    pushed = 0
+    for case in range(200):
+        q = robot.random_configuration(rng, spread=0.3)
+        if case % 4 == 0:
+            pushed += 1
+            for k in rng.choice(len(lim.joints), size=3, replace=False):
+                side = lim.q_max[k] if rng.random() < 0.5 else lim.q_min[k]
+                q[lim._q[k]] = side + np.sign(side - q[lim._q[k]]) * rng.uniform(0.05, 1.5)
+        excess = _outside(robot, lim, q)
+        budget = int(np.ceil(np.max(excess / speed) / ctrl.dt))  # the ticks the velocity limits allow
+        stack.task("com").set_target(robot.com(q))
+        for tick in range(budget + 1 if excess.any() else 3):  # (+1: within the solver's tolerance)
+            ctrl.step(q, out=(qdot, q_next))  # raises on a failed level or infeasible hard rows
+            assert np.isfinite(qdot).all()
+            v = qdot[lim._v]
+            assert np.all(np.abs(v) <= speed * (1 + 1e-6))  # the solver holds hard rows to ~1e-8 relative
+            out = _outside(robot, lim, q)
+            assert np.all(v[out > 0] * np.sign(q[lim._q] - lim.q_max)[out > 0] <= 1e-12)  # towards the range
+            q = q_next.copy()
+        assert _outside(robot, lim, q).max() <= 1e-9, f"case {case}: still outside by {_outside(robot, lim, q).max()} rad"
+    assert pushed == 50
 
 
 def test_a_gain_too_high_for_dt_is_refused(robot):

@@ -5,7 +5,9 @@ Conventions (decided once, used everywhere):
 * Joint vectors are in **pinocchio order**. The free-flyer comes first:
   q = [p_base_world (3), quat_base_world (x, y, z, w), joints...], v = [v_base_local (3),
   ω_base_local (3), joints...]. Continuous joints (the wheels) take nq = 2 (cos, sin)
-  and nv = 1. MuJoCo vectors are converted by joint name only
+  and nv = 1. The quaternion and each (cos, sin) must have norm 1 within
+  :data:`UNIT_TOLERANCE`: within it they are normalised, beyond it q is refused with the
+  joint's name (the compiled core applies the same rule). MuJoCo vectors are converted by joint name only
   (:class:`wbqp.mujoco_map.JointMap`).
 * "world" Jacobians are pinocchio's ``LOCAL_WORLD_ALIGNED``: the velocity of the
   frame origin and the angular velocity, both in world axes, shape (6, nv).
@@ -34,6 +36,7 @@ import pinocchio as pin
 from . import _paths
 from .description import RobotDescription, WheelSpec, load_description
 from .errors import DescriptionError, FrameNotFound, InvalidInput, JointNotFound, RobotNotFound
+from .terms import MAX_POSITION
 
 log = logging.getLogger(__name__)
 
@@ -42,6 +45,9 @@ _UP_ARRAY = np.array(_UP)
 _UP_SKEW = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # [e_z]x
 _UP_ARRAY.setflags(write=False)
 _UP_SKEW.setflags(write=False)
+#: How far from 1 the norm of a free-flyer's quaternion or a continuous joint's (cos, sin) in q
+#: may be: within it q is normalised, beyond it refused (kUnitTolerance in wbqp/cpp/kinematics.hpp).
+UNIT_TOLERANCE = 1e-3
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -77,6 +83,9 @@ class RobotModel:
         #: (q index of each actuated joint, whether it is continuous: nq = 2, (cos, sin))
         self._actuated_q = (np.array([model.joints[self._joint_ids[n]].idx_q for n in self.actuated_joint_names], dtype=int),
                             np.array([model.joints[self._joint_ids[n]].nq == 2 for n in self.actuated_joint_names]))
+        #: q's unit blocks: (joint name, first q index, size) of the quaternion and each (cos, sin)
+        self._units = [(model.names[i], j.idx_q + 3, 4) if j.nq == 7 else (model.names[i], j.idx_q, 2)
+                       for i, j in enumerate(model.joints) if i > 0 and (j.nq, j.nv) in ((7, 6), (2, 1))]
         unsupported = [n for n, i in self._joint_ids.items() if n != root and model.joints[i].nv != 1]
         if unsupported:
             raise DescriptionError(source or "<model>", f"joints with nv != 1 are not supported: {unsupported}")
@@ -358,7 +367,36 @@ class RobotModel:
 
     # ------------------------------------------------------------------ checks
     def _check_q(self, q) -> np.ndarray:
-        return _finite_vector(q, self.nq, "q", " (pinocchio order)")
+        """``q`` as a float array (nq,): real, finite, within ±MAX_POSITION [m, rad], its unit blocks
+        normalised (a copy then)."""
+        q = _finite_vector(q, self.nq, "q", " (pinocchio order)")
+        if np.abs(q).max() > MAX_POSITION:
+            i = int(np.argmax(np.abs(q)))
+            raise InvalidInput(f"q[{i}] ({self._q_name(i)}) = {q[i]:.3g} is beyond ±{MAX_POSITION:g} m or rad "
+                               "(see docs/ik.md, bounds on inputs)")
+        copied = False
+        for name, at, size in self._units:
+            block = q[at : at + size]
+            norm = float(np.sqrt(block @ block))
+            if norm == 1.0:
+                continue
+            if not abs(norm - 1.0) <= UNIT_TOLERANCE:
+                what = "quaternion (x, y, z, w)" if size == 4 else "(cos, sin)"
+                raise InvalidInput(f"q: joint {name!r}: its {what} at q[{at}:{at + size}] = "
+                                   f"{np.array2string(block, precision=4)} has norm {norm:.4g}; it must be 1 "
+                                   f"within {UNIT_TOLERANCE:g} (it is normalised within that)")
+            if not copied:
+                q, copied = q.copy(), True
+            q[at : at + size] = block / norm
+        return q
+
+    def _q_name(self, i: int) -> str:
+        """The joint whose q block holds entry i."""
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            if joint.idx_q <= i < joint.idx_q + joint.nq:
+                return f"joint {self.model.names[j]!r}"
+        return "no joint"  # pragma: no cover (every entry belongs to a joint)
 
     def _check_v(self, v) -> np.ndarray:
         return _finite_vector(v, self.nv, "v")

@@ -26,6 +26,14 @@ from .errors import InvalidInput, JointNotFound
 
 _REGISTRY: dict[str, type[Term]] = {}
 
+#: The largest magnitude of a position [m] or an angle [rad] a term or the controller accepts:
+#: targets, references, offsets and q itself (kMaxPosition in wbqp/cpp/kinematics.hpp). Finite
+#: inputs beyond the bounds are refused by name, so that a tick's time stays bounded
+#: (docs/ik.md, "Bounds on inputs").
+MAX_POSITION = 1e4
+#: The largest magnitude of a velocity [m/s, rad/s] accepted: feed-forwards, twists, joint-velocity targets.
+MAX_VELOCITY = 1e3
+
 
 def register(cls: type[Term]) -> type[Term]:
     """Class decorator: make ``cls`` available by its name in stack files."""
@@ -47,41 +55,60 @@ def key_error(key: str, message: str) -> InvalidInput:
     return exc
 
 
+def echo(value, limit: int = 120) -> str:
+    """``repr(value)`` cut to about ``limit`` characters, for an error message."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 5] + " ...)"
+
+
 def finite_float(value, key: str, *, low: float | None = None, high: float | None = None) -> float:
     """``value`` as a finite float in [low, high]; the error names ``key``."""
+    if isinstance(value, (str, bytes)) or np.ndim(value) != 0:
+        raise key_error(key, f"{key} must be a number, got {echo(value)}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise key_error(key, f"{key} must be a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise key_error(key, f"{key} must be a number, got {echo(value)}") from None
     if not np.isfinite(x) or (low is not None and x < low) or (high is not None and x > high):
         rng = f" in [{low if low is not None else '-inf'}, {high if high is not None else 'inf'}]"
-        raise key_error(key, f"{key} must be a finite number{rng}, got {value!r}")
+        raise key_error(key, f"{key} must be a finite number{rng}, got {echo(value)}")
     return x
 
 
-def finite_array(value, key: str, shapes: tuple[tuple[int, ...], ...] | None = None, owner: str = "") -> np.ndarray:
-    """``value`` as a finite float array of one of ``shapes`` (any 1-D if None); errors name ``owner`` and ``key``."""
+def finite_array(value, key: str, shapes: tuple[tuple[int, ...], ...] | None = None, owner: str = "",
+                 bound: float | None = None, unit: str = "") -> np.ndarray:
+    """``value`` as a finite float array of one of ``shapes`` (any 1-D if None), every entry within
+    ±``bound`` [``unit``] if given (:data:`MAX_POSITION`, :data:`MAX_VELOCITY`); errors name ``owner`` and ``key``."""
     where = f"{owner}: " if owner else ""
-    if isinstance(value, (str, bytes)) or (np.ndim(value) == 0 and isinstance(value, bool)):
-        raise key_error(key, f"{where}{key} must be numbers, got {value!r}")
+    if isinstance(value, (str, bytes, dict)) or (np.ndim(value) == 0 and isinstance(value, bool)):
+        raise key_error(key, f"{where}{key} must be numbers, got {echo(value)}")
     try:
         arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise key_error(key, f"{where}{key} must be an array of numbers, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise key_error(key, f"{where}{key} must be an array of numbers, got {echo(value)}") from None
     ok = arr.ndim == 1 if shapes is None else arr.shape in shapes
     if not ok:
         want = "1-D" if shapes is None else " or ".join(str(s) for s in shapes)
         raise key_error(key, f"{where}{key} must have shape {want}, got shape {arr.shape}")
     if not np.isfinite(arr).all():
-        raise key_error(key, f"{where}{key} has non-finite entries at {np.argwhere(~np.isfinite(arr)).tolist()}: {arr}")
+        raise key_error(key, f"{where}{key} has non-finite entries at {_where(~np.isfinite(arr))}")
+    if bound is not None and arr.size and np.abs(arr).max() > bound:
+        raise key_error(key, f"{where}{key} has entries beyond ±{bound:g} {unit} at {_where(np.abs(arr) > bound)} "
+                        f"(largest {np.abs(arr).max():.3g}); see docs/ik.md, bounds on inputs".replace("  ", " "))
     return arr
 
 
-def finite_vector(value, key: str, size: int | None = None, owner: str = "") -> np.ndarray:
-    """``value`` as a finite 1-D float array (of length ``size`` if given); errors name ``owner`` and ``key``."""
+def _where(mask: np.ndarray) -> str:
+    """The indices where ``mask`` holds, for a message (cut to about 80 characters)."""
+    return echo((np.flatnonzero(mask) if mask.ndim == 1 else np.argwhere(mask)).tolist(), 80)
+
+
+def finite_vector(value, key: str, size: int | None = None, owner: str = "", bound: float | None = None,
+                  unit: str = "") -> np.ndarray:
+    """``value`` as a finite 1-D float array (of length ``size`` if given, within ±``bound``); errors name ``owner`` and ``key``."""
     if size == 1 and np.ndim(value) == 0:
         value = [value]
-    return finite_array(value, key, None if size is None else ((size,),), owner)
+    return finite_array(value, key, None if size is None else ((size,),), owner, bound, unit)
 
 
 def integer_list(value, key: str, owner: str = "") -> list[int]:

@@ -37,7 +37,7 @@ from ..errors import InvalidInput
 from ..tasks import _kinematics as kin
 from ..tasks.base import Task
 from ..tasks.wheel_footprint import wheel_specs
-from ..terms import finite_array, register
+from ..terms import MAX_POSITION, finite_array, register
 
 
 RollingContactRows = ("ta", "tb", "n")  # RollingContact.ROWS: the twin's rolling rows
@@ -134,7 +134,7 @@ class Contact(Task):
         if velocity is not None:
             raise InvalidInput(f"{self.name}: a contact target has no feed-forward velocity")
         f = len(self.wheels)
-        pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name).reshape(f, 3)
+        pts = finite_array(value, "target", ((f, 3), (3 * f,)), self.name, MAX_POSITION, "m").reshape(f, 3)
         for i, p in enumerate(pts):
             self._native.set_anchor(i, p)
 

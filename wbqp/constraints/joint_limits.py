@@ -8,6 +8,14 @@ such as the wheels have none):
 with the gain K [1/s] (default 20 1/s: a joint slows to a stop within about 1/K = 50 ms
 of its limit). Integrated over a step dt with K·dt ≤ 1, q never crosses a limit.
 
+Outside its range (after a fault or a push, or a q set from outside), a joint is brought
+back at its speed limit v, not faster, and crosses the last stretch d in one step: the
+violated side's bound becomes min(d/dt, v) towards the range, the other side's no tighter.
+v is the stack's hard :class:`JointVelocityLimits` of that joint (its ``scale`` and
+``limits`` included; the tightest if there are several), else the model's velocity limit
+(:meth:`JointPositionLimits.speed_range`). The hard rows then stay feasible, and a joint d
+outside is back within ⌈d / (v·dt)⌉ ticks. Inside the range nothing changes.
+
 Velocity limits (rad/s): −s·v_max ≤ q̇ ≤ s·v_max, v_max from the model (the URDF's
 ``velocity``) or ``limits`` by joint name, s = ``scale`` ∈ (0, 1].
 """
@@ -55,8 +63,40 @@ class JointPositionLimits(Constraint):
         bad = [j for j, a, b in zip(self.joints, self.q_min, self.q_max) if a > b]
         if bad:
             raise InvalidInput(f"{self.name}: margin {self.margin} rad is wider than half the range of {bad}")
+        self._v = np.array(v, dtype=int)
         self._native = native.module().JointLimits(robot.nv, self._q.tolist(), v, self.q_min, self.q_max, False)
         self._native.set_gain(self._gain)
+        self._bound = None  # the stack version the speed range was set for
+        self._bind()
+
+    def speed_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """(v_lo, v_hi) (n,) [rad/s]: the speeds at which a joint outside its range is brought back.
+
+        From the stack's active hard JointVelocityLimits of each joint (the tightest), else the
+        model's velocity limit; ∓inf where neither bounds the joint.
+        """
+        vmax = self.robot.model.velocityLimit[self._v]
+        hi = np.where(np.isfinite(vmax) & (vmax > 0), vmax, np.inf)
+        stack = self._stack
+        if stack is not None:
+            held = np.full(len(hi), np.inf)  # the tightest hard velocity limit of each joint
+            for term in stack.constraints():  # the hard ones
+                if isinstance(term, JointVelocityLimits) and term.active:
+                    rows = {col: i for i, col in enumerate(term._v.tolist())}
+                    for i, col in enumerate(self._v.tolist()):
+                        if col in rows:
+                            held[i] = min(held[i], term.scale * term.v_max[rows[col]])
+            hi = np.where(np.isfinite(held), held, hi)
+        return -hi, hi
+
+    def _bind(self) -> None:
+        self._native.set_speed_range(*self.speed_range())
+        self._bound = None if self._stack is None else self._stack._version
+
+    def compute(self, dt: float, t: float = 0.0) -> None:
+        if self._stack is not None and self._bound != self._stack._version:
+            self._bind()
+        super().compute(dt, t)
 
     @property
     def n_rows(self) -> int:
@@ -103,6 +143,7 @@ class JointVelocityLimits(Constraint):
                 v.append(i)
                 vmax.append(lim)
         self.v_max = np.array(vmax)
+        self._v = np.array(v, dtype=int)
         self._native = native.module().JointLimits(robot.nv, v, v, -self.scale * self.v_max, self.scale * self.v_max, True)
 
     @property
@@ -115,6 +156,7 @@ class JointVelocityLimits(Constraint):
         self._scale = finite_float(value, "scale", low=1e-9, high=1.0)
         if self._native is not None:
             self._native.set_bounds(-self._scale * self.v_max, self._scale * self.v_max)
+            self._changed()  # the position limits' speed range follows (JointPositionLimits.speed_range)
 
     @property
     def n_rows(self) -> int:

@@ -177,18 +177,16 @@ int Core::step(const double* q, double t, double dt, double* x, double* q_next) 
   xo.setZero();
   result_.code = kOk;
   result_.message.clear();
-  for (Index i = 0; i < nq; ++i)
-    if (!std::isfinite(q[i])) {
-      qn = Eigen::Map<const VectorXd>(q, nq);  // never read: the caller raises
-      return kTickBadQ;
-    }
+  if (!kin_.update(q)) {  // a non-finite entry, or a unit block off by more than kUnitTolerance
+    qn = Eigen::Map<const VectorXd>(q, nq);  // never read: the caller raises
+    return kTickBadQ;
+  }
   for (size_t k = 0; k < entries_.size(); ++k)
     if (entries_[k].term->max_gain() * dt > 1.0 + 1e-12) {
       bad_term_ = static_cast<int>(k);
       qn = Eigen::Map<const VectorXd>(q, nq);
       return kTickBadGain;
     }
-  kin_.update(q);
   for (int late = 0; late < 2; ++late)  // the terms that read others' state of this tick last
     for (size_t k = 0; k < entries_.size(); ++k) {
       Term& term = *entries_[k].term;

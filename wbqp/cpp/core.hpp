@@ -27,7 +27,7 @@ enum TickCode : int {
   kTickNonFinite = 3,       // a breakdown in the solver, x = 0
   kTickBadGain = 10,        // bad_term's gain·dt > 1 (nothing solved, x = 0)
   kTickBadRows = 11,        // bad_term wrote non-finite rows or bounds that admit no value (x = 0)
-  kTickBadQ = 12,           // q is not finite (x = 0)
+  kTickBadQ = 12,           // q is not finite, or a unit block is not unit (x = 0)
   kTickTermFailed = 13,     // bad_term could not compute its rows (its failure says why; x = 0)
 };
 

@@ -11,12 +11,19 @@
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 
+#include <cmath>
+
 namespace wbqp {
 
 struct Kinematics::Impl {
   pinocchio::Model model;
   std::unique_ptr<pinocchio::Data> data;
-  Eigen::VectorXd q;
+  Eigen::VectorXd q;     // normalised
+  Eigen::VectorXd q_in;  // as given
+  struct Unit {
+    Index at, size;  // q's entries [at, at + size) have norm 1
+  };
+  std::vector<Unit> units;
   bool valid = false;  // the kinematics are those of q
   bool com_valid = false;
   double total_mass = 0.0;  // the moving links and those welded to the universe [kg]
@@ -88,7 +95,13 @@ std::string Kinematics::finalize() {
   for (const auto& f : k.model.frames)
     if (f.parentJoint >= static_cast<size_t>(k.model.njoints)) return "frame " + f.name + ": its joint index is out of range";
   k.data.reset(new pinocchio::Data(k.model));
-  k.q = pinocchio::neutral(k.model);
+  k.q = k.q_in = pinocchio::neutral(k.model);
+  k.units.clear();
+  for (int j = 1; j < k.model.njoints; ++j) {
+    const auto& joint = k.model.joints[static_cast<size_t>(j)];
+    if (joint.nq() == 7 && joint.nv() == 6) k.units.push_back({joint.idx_q() + 3, 4});  // (x, y, z, w)
+    else if (joint.nq() == 2 && joint.nv() == 1) k.units.push_back({joint.idx_q(), 2});  // (cos, sin)
+  }
   k.total_mass = pinocchio::computeTotalMass(k.model) + k.model.inertias[0].mass();
   k.Jcom.setZero(3, k.model.nv);
   k.valid = k.com_valid = false;
@@ -102,15 +115,21 @@ int Kinematics::nframes() const { return impl_->model.nframes; }
 Index Kinematics::idx_q(int joint) const { return impl_->model.idx_qs[static_cast<size_t>(joint)]; }
 Index Kinematics::idx_v(int joint) const { return impl_->model.idx_vs[static_cast<size_t>(joint)]; }
 
-void Kinematics::update(const double* q) {
+bool Kinematics::update(const double* q) {
   Impl& k = *impl_;
   const Eigen::Map<const Eigen::VectorXd> qm(q, k.model.nq);
-  if (k.valid && qm == k.q) return;  // the same configuration: the same kinematics
+  if (k.valid && qm == k.q_in) return true;  // the same configuration: the same kinematics
+  if (!within(qm, kMaxPosition)) return false;
+  for (const Impl::Unit& u : k.units)
+    if (!(std::abs(qm.segment(u.at, u.size).norm() - 1.0) <= kUnitTolerance)) return false;
+  k.q_in = qm;
   k.q = qm;
+  for (const Impl::Unit& u : k.units) k.q.segment(u.at, u.size).normalize();
   k.valid = true;
   pinocchio::computeJointJacobians(k.model, *k.data, k.q);
   pinocchio::updateFramePlacements(k.model, *k.data);
   k.com_valid = false;
+  return true;
 }
 
 const double* Kinematics::q() const { return impl_->q.data(); }

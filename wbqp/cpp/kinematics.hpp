@@ -24,6 +24,20 @@ using Vector3d = Eigen::Vector3d;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Matrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
+/// How far from 1 the norm of q's unit blocks (a free-flyer's quaternion, a continuous joint's
+/// (cos, sin)) may be: within it update() normalises them, beyond it q is refused.
+/// wbqp.robot.UNIT_TOLERANCE is the same number.
+constexpr double kUnitTolerance = 1e-3;
+/// The largest magnitude of a position [m] or an angle [rad] the core accepts, in q and in
+/// targets; beyond it the input is refused (wbqp.terms.MAX_POSITION is the same number).
+constexpr double kMaxPosition = 1e4;
+
+/// Every entry of v finite and of magnitude at most `bound` (false for NaN).
+template <typename Derived>
+bool within(const Eigen::MatrixBase<Derived>& v, double bound) {
+  return (v.array().abs() <= bound).all();
+}
+
 /// A build error (an unsupported joint type, a bad index): its message is for the user.
 struct ModelError {
   std::string message;
@@ -62,9 +76,12 @@ class Kinematics {
   Index idx_v(int joint) const;
 
   // ---------------------------------------------------------------- per tick
-  /// Joint Jacobians and frame placements at q (nq); the CoM is computed on first use.
-  void update(const double* q);
-  const double* q() const;
+  /// Joint Jacobians and frame placements at q (nq), its unit blocks normalised; the CoM is
+  /// computed on first use. Returns false, and changes nothing, if q has an entry that is not
+  /// finite or beyond ±kMaxPosition, or a unit block whose norm is further than kUnitTolerance
+  /// from 1.
+  bool update(const double* q);
+  const double* q() const;  // the configuration of the last update, normalised
   const Matrix3d& rotation(Index frame) const;     // of frame in the world
   const Vector3d& translation(Index frame) const;  // [m, world]
   /// The frame's LOCAL_WORLD_ALIGNED Jacobian (6 × nv), rows [linear; angular].

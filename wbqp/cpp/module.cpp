@@ -198,9 +198,9 @@ void bind_tick(nb::module_& m) {
       .def_prop_ro("nframes", &Kinematics::nframes)
       .def("idx_q", &Kinematics::idx_q)
       .def("idx_v", &Kinematics::idx_v)
-      .def("update", [](Kinematics& k, nb::handle q) {
+      .def("update", [](Kinematics& k, nb::handle q) {  // false: q refused (see Kinematics::update)
         Buffers bufs;
-        k.update(vector(bufs, q, k.nq(), "q must have nq entries"));
+        return k.update(vector(bufs, q, k.nq(), "q must have nq entries"));
       })
       .def("translation", [](const Kinematics& k, Index f) { return Vector3d(k.translation(f)); })
       .def("rotation", [](const Kinematics& k, Index f) { return Matrix3d(k.rotation(f)); })
@@ -384,6 +384,7 @@ void bind_tick(nb::module_& m) {
            nb::arg("nv"), nb::arg("q"), nb::arg("v"), nb::arg("lower"), nb::arg("upper"), nb::arg("velocity"))
       .def("set_gain", &JointLimits::set_gain)
       .def("set_bounds", &JointLimits::set_bounds)
+      .def("set_speed_range", &JointLimits::set_speed_range)
       .def_prop_ro("value", [](const JointLimits& t) { return VectorXd(t.value()); });
 
   nb::class_<Core>(m, "Core", "One controller tick in compiled code (wbqp.IKController's compiled path).")

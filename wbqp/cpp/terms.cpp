@@ -130,14 +130,14 @@ FrameTask::FrameTask(Index nv, Index frame, Index base, bool position, bool orie
 bool FrameTask::set_pose_target(const Vector3d& p, const Matrix3d& R) {
   const bool rotation = R.allFinite() && (R.transpose() * R - Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6 &&
                         R.determinant() > 0.0;
-  if (!rotation || !p.allFinite()) return false;
+  if (!rotation || !within(p, kMaxPosition)) return false;
   set_position_target(p);
   set_rotation_target(R);
   return true;
 }
 
 bool FrameTask::set_position_checked(const Vector3d& p) {
-  if (!p.allFinite()) return false;
+  if (!within(p, kMaxPosition)) return false;
   set_position_target(p);
   return true;
 }
@@ -330,7 +330,9 @@ void CamberTask::evaluate(Kinematics& kin) {
 // ------------------------------------------------------------------ JointLimits
 JointLimits::JointLimits(Index nv, const IndexVector& q, const IndexVector& v, const VectorXd& lo, const VectorXd& hi,
                          bool velocity)
-    : q_(q), v_(v), lo_(lo), hi_(hi), value_(VectorXd::Zero(static_cast<Index>(q.size()))), velocity_(velocity) {
+    : q_(q), v_(v), lo_(lo), hi_(hi), value_(VectorXd::Zero(static_cast<Index>(q.size()))),
+      v_lo_(VectorXd::Constant(static_cast<Index>(q.size()), -kInfinity)),
+      v_hi_(VectorXd::Constant(static_cast<Index>(q.size()), kInfinity)), velocity_(velocity) {
   const Index m = static_cast<Index>(v.size());
   C.setZero(m, nv);
   for (Index i = 0; i < m; ++i) C(i, v[static_cast<size_t>(i)]) = 1.0;
@@ -338,15 +340,27 @@ JointLimits::JointLimits(Index nv, const IndexVector& q, const IndexVector& v, c
   upper.resize(m);
 }
 
-void JointLimits::compute(Kinematics& kin, double, double) {
+void JointLimits::compute(Kinematics& kin, double dt, double) {
   if (velocity_) {
     lower = lo_;
     upper = hi_;
-  } else {  // K (g_min − g) ≤ q̇ ≤ K (g_max − g): ±inf bounds stay ±inf
-    const double* q = kin.q();
-    for (size_t i = 0; i < q_.size(); ++i) value_[static_cast<Index>(i)] = q[q_[i]];
-    lower = gain_ * (lo_ - value_);
-    upper = gain_ * (hi_ - value_);
+    computed = true;
+    return;
+  }
+  const double* q = kin.q();
+  for (Index i = 0; i < static_cast<Index>(q_.size()); ++i) {
+    const double g = value_[i] = q[q_[static_cast<size_t>(i)]];
+    const double below = lo_[i] - g, above = hi_[i] - g;  // ±inf where a side is open
+    if (below > 0.0) {  // under its range: back at the speed limit, the last stretch in one step
+      lower[i] = std::min(below / dt, v_hi_[i]);
+      upper[i] = std::max(gain_ * above, lower[i]);
+    } else if (above < 0.0) {  // over it
+      upper[i] = std::max(above / dt, v_lo_[i]);
+      lower[i] = std::min(gain_ * below, upper[i]);
+    } else {  // K (g_min − g) ≤ q̇ ≤ K (g_max − g)
+      lower[i] = gain_ * below;
+      upper[i] = gain_ * above;
+    }
   }
   computed = true;
 }

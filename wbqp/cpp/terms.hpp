@@ -162,8 +162,8 @@ class CoMTask : public Task {
   explicit CoMTask(Index nv) : Task(3, nv) {}
   /// The target [m, world]; NaN entries are taken from the first tick's CoM.
   void set_target(const Vector3d& c) { target_ = c; has_target_ = true; }
-  bool set_target_checked(const Vector3d& c) {  // a finite target: set_target's fast path
-    if (!c.allFinite()) return false;
+  bool set_target_checked(const Vector3d& c) {  // a target within ±kMaxPosition: set_target's fast path
+    if (!within(c, kMaxPosition)) return false;
     set_target(c);
     return true;
   }
@@ -386,7 +386,10 @@ void steering_angles(const Vector3d& twist, const Eigen::Ref<const Eigen::Matrix
                      Eigen::Ref<VectorXd> out);
 
 /// Bounds on joint positions at the velocity level: K (q_min − q) ≤ q̇ ≤ K (q_max − q), and
-/// on velocities: −s v_max ≤ q̇ ≤ s v_max (gain 0).
+/// on velocities: −s v_max ≤ q̇ ≤ s v_max (gain 0). A joint outside its range is brought back
+/// at its speed limit v (set_speed_range) and crosses the last stretch d in one step: the
+/// violated side's bound is min(d/dt, v), the other side's no tighter. The rows then stay
+/// feasible with velocity limits of v, and the joint is inside after ⌈d/(v dt)⌉ steps.
 class JointLimits : public Term {
  public:
   /// q, v: each row's joint's q and v index; lo, hi: its bounds [rad] or [rad/s].
@@ -394,13 +397,15 @@ class JointLimits : public Term {
               bool velocity);
   void set_gain(double k) { gain_ = k; }
   void set_bounds(const VectorXd& lo, const VectorXd& hi) { lo_ = lo; hi_ = hi; }
+  /// Position limits: each joint's speed range [rad/s] (v_lo ≤ 0 ≤ v_hi; ±inf: unbounded).
+  void set_speed_range(const VectorXd& v_lo, const VectorXd& v_hi) { v_lo_ = v_lo; v_hi_ = v_hi; }
   double max_gain() const override { return velocity_ ? 0.0 : gain_; }
   void compute(Kinematics& kin, double dt, double t) override;
   const VectorXd& value() const { return value_; }
 
  private:
   IndexVector q_, v_;
-  VectorXd lo_, hi_, value_;
+  VectorXd lo_, hi_, value_, v_lo_, v_hi_;
   bool velocity_;
   double gain_ = 20.0;
 };

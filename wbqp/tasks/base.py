@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..terms import Term, column_mask, finite_float, finite_vector, integer_list, key_error
+from ..terms import MAX_VELOCITY, Term, column_mask, finite_float, finite_vector, integer_list, key_error
 
 
 class Task(Term):
@@ -206,7 +206,7 @@ class Task(Term):
         """Validate a feed-forward of the selected rows' size or the full size; return it full-size."""
         if velocity is None:
             return self._ff if self._ff_zero else np.zeros(self.dim)
-        v = finite_vector(velocity, "velocity", owner=self.name)
+        v = finite_vector(velocity, "velocity", owner=self.name, bound=MAX_VELOCITY, unit="m/s or rad/s")
         if v.shape[0] == self.dim:
             return v
         if v.shape[0] == self.indices.size:

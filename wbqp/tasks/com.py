@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import native
 from ..errors import InvalidInput
-from ..terms import finite_vector, register
+from ..terms import MAX_POSITION, MAX_VELOCITY, finite_vector, register
 from .base import Task
 
 
@@ -45,11 +45,11 @@ class CoM(Task):
         """
         if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and (
                 velocity is None or (type(velocity) is np.ndarray and velocity.shape == (3,)
-                                     and velocity.dtype == np.float64 and np.isfinite(velocity).all())) \
+                                     and velocity.dtype == np.float64 and np.abs(velocity).max() <= MAX_VELOCITY)) \
                 and self._native.set_target_checked(value):  # the fast path: finite (3,) arrays
             self._velocity = self._set_velocity(None) if velocity is None else velocity.copy()
             return
-        v = finite_vector(value, "target", owner=self.name)
+        v = finite_vector(value, "target", owner=self.name, bound=MAX_POSITION, unit="m")
         if v.shape[0] == 3:
             full = v.copy()
         elif v.shape[0] == self.indices.size:

@@ -33,7 +33,7 @@ import pinocchio as pin
 
 from .. import native
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_array, finite_vector, key_error, register
+from ..terms import MAX_POSITION, MAX_VELOCITY, finite_array, finite_vector, key_error, register
 from . import _kinematics as kin
 from .base import Task
 
@@ -73,7 +73,7 @@ class Frame(Task):
         self._native = native.module().FrameTask(robot.nv, self._fid, -1 if self._bid is None else self._bid,
                                                  self.position, self.orientation)
         self.set_point(point)
-        self.hold_offset = finite_vector(hold_offset, "hold_offset", 3)  # m, base axes
+        self.hold_offset = finite_vector(hold_offset, "hold_offset", 3, bound=MAX_POSITION, unit="m")  # m, base axes
         self._twist = np.zeros(6)  # target twist [m/s, rad/s], base axes
         self._moving = False  # whether the twist is non-zero
         super().__init__(robot, name or distal_link, gain=gain, indices=indices, disabled_joints=disabled_joints,
@@ -93,7 +93,7 @@ class Frame(Task):
     # ------------------------------------------------------------------ online changes
     def set_point(self, point_local: Sequence[float]) -> None:
         """Move the task point to ``point_local`` [m, distal-link axes] (the target is kept)."""
-        self.point = finite_vector(point_local, "point", 3)
+        self.point = finite_vector(point_local, "point", 3, bound=MAX_POSITION, unit="m")
         self._native.set_point(self.point)
 
     @property
@@ -103,7 +103,7 @@ class Frame(Task):
 
     @hold_offset.setter
     def hold_offset(self, value) -> None:
-        self._hold_offset = finite_vector(value, "hold_offset", 3)
+        self._hold_offset = finite_vector(value, "hold_offset", 3, bound=MAX_POSITION, unit="m")
         self._native.set_hold_offset(self._hold_offset)
 
     @property
@@ -115,7 +115,7 @@ class Frame(Task):
     def p_des(self, value) -> None:
         if value is None:
             raise InvalidInput(f"{self.name}: p_des is set by set_target")
-        self._native.set_position_target(finite_vector(value, "target", 3, self.name))
+        self._native.set_position_target(finite_vector(value, "target", 3, self.name, MAX_POSITION, "m"))
 
     @property
     def R_des(self) -> np.ndarray | None:
@@ -136,16 +136,15 @@ class Frame(Task):
         task's part only ((3,) for a position- or orientation-only task).
         """
         fast_twist = velocity is None or (type(velocity) is np.ndarray and velocity.shape == (6,)
-                                          and velocity.dtype == np.float64 and np.isfinite(velocity).all())
+                                          and velocity.dtype == np.float64 and np.abs(velocity).max() <= MAX_VELOCITY)
         if fast_twist and isinstance(value, pin.SE3) and self.position and self.orientation:
-            # the fast path of a full pose (and its twist): checked in C++
-            if not self._native.set_pose_target(value.translation, value.rotation):
-                raise InvalidInput(f"{self.name}: the target is not a finite rigid transform: {value}")
-            if velocity is not None:
-                self._set_twist(velocity.copy())
-            elif self._moving:
-                self._set_twist(np.zeros(6))
-            return
+            # the fast path of a full pose (and its twist): checked in C++ (else the checks below say why)
+            if self._native.set_pose_target(value.translation, value.rotation):
+                if velocity is not None:
+                    self._set_twist(velocity.copy())
+                elif self._moving:
+                    self._set_twist(np.zeros(6))
+                return
         if velocity is None:  # the fast path of a position array: checked in C++
             if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 and self.position:
                 if self._native.set_position_checked(value):
@@ -156,7 +155,7 @@ class Frame(Task):
         if isinstance(value, pin.SE3):
             p, R = value.translation, value.rotation
         else:
-            arr = finite_array(value, "target", ((4, 4), (3,), (3, 3)), self.name)
+            arr = finite_array(value, "target", ((4, 4), (3,), (3, 3)), self.name, MAX_POSITION, "m")
             if arr.shape == (4, 4):
                 p, R = arr[:3, 3], arr[:3, :3]
             elif arr.shape == (3,):
@@ -168,14 +167,14 @@ class Frame(Task):
         if R is not None and not self.orientation and p is None:
             raise InvalidInput(f"{self.name}: a position-only task takes a position (3,), a 4x4 transform or a pin.SE3, not a rotation")
         if p is not None:
-            p = finite_vector(p, "target", 3, self.name).copy()
+            p = finite_vector(p, "target", 3, self.name, MAX_POSITION, "m").copy()
         if R is not None:
             R = np.array(R, dtype=float)
             if not kin.is_rotation(R):
                 raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
         v6 = np.zeros(6)
         if velocity is not None:
-            v = finite_vector(velocity, "velocity", owner=self.name)
+            v = finite_vector(velocity, "velocity", owner=self.name, bound=MAX_VELOCITY, unit="m/s or rad/s")
             if v.shape[0] == 6:
                 v6 = v
             elif v.shape[0] == 3 and self.dim == 3:

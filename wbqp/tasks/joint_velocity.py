@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import native
 from ..errors import InvalidInput
-from ..terms import actuated_joints, finite_vector, register
+from ..terms import MAX_VELOCITY, actuated_joints, finite_vector, register
 from .base import Task
 
 
@@ -37,7 +37,7 @@ class JointVelocity(Task):
         """``value``: the joint velocities [rad/s], (dim,) or one per selected row; ``velocity`` must be None."""
         if velocity is not None:
             raise InvalidInput(f"{self.name}: a JointVelocity target is the velocity itself; pass it as value, not velocity")
-        self._velocity = self._set_velocity(finite_vector(value, "target", owner=self.name))
+        self._velocity = self._set_velocity(finite_vector(value, "target", owner=self.name, bound=MAX_VELOCITY, unit="rad/s"))
 
     def row_labels(self) -> list[str]:
         return list(self.joints)

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import native
 from ..errors import JointNotFound
-from ..terms import actuated_joints, finite_float, finite_vector, key_error, register
+from ..terms import MAX_POSITION, actuated_joints, finite_float, finite_vector, key_error, register
 from .base import Task
 
 
@@ -68,11 +68,11 @@ class Posture(Task):
                 if j not in self.joints:
                     raise JointNotFound(j, self.joints, context=f"the joints of posture task {self.name!r}")
                 sl = self.robot.q_index(j)
-                a = finite_float(a, "reference")
+                a = finite_float(a, "reference", low=-MAX_POSITION, high=MAX_POSITION)
                 q[sl] = (np.cos(a), np.sin(a)) if sl.stop - sl.start == 2 else a
             self.reference = q
         else:
-            q = finite_vector(value, "reference", owner=self.name)
+            q = finite_vector(value, "reference", owner=self.name, bound=MAX_POSITION, unit="m or rad")
             if q.shape[0] != self.robot.nq:
                 raise key_error("reference", f"{self.name}: a posture reference is a configuration ({self.robot.nq},) "
                                 f"or a {{joint: angle}} mapping, got {q.shape[0]} entries")

@@ -53,7 +53,7 @@ import numpy as np
 from .. import native
 from ..control.steering import wrap
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_array, finite_float, key_error, register
+from ..terms import MAX_POSITION, MAX_VELOCITY, finite_array, finite_float, key_error, register
 from . import _kinematics as kin
 from .base import Task
 from .wheel_footprint import wheel_specs
@@ -174,12 +174,12 @@ class Steering(Task):
         if self.twist_from is not None:
             raise InvalidInput(f"{self.name}: the twist is read from task {self.twist_from!r} (twist_from); "
                                "set that task's target instead")
-        self._twist = finite_array(value, "target", ((3,),), self.name).copy()
+        self._twist = finite_array(value, "target", ((3,),), self.name, MAX_VELOCITY, "m/s or rad/s").copy()
         self._native.set_twist(self._twist)
 
     def set_footprint(self, points_xy) -> None:
         """The reference contact points (n, 2) [m, base heading frame] the regulation steers back to."""
-        self._native.set_footprint(finite_array(points_xy, "footprint", ((self.dim, 2),), self.name))
+        self._native.set_footprint(finite_array(points_xy, "footprint", ((self.dim, 2),), self.name, MAX_POSITION, "m"))
 
     def set_preview(self, twist) -> None:
         """Steer for ``twist`` (3,) [m/s, m/s, rad/s] while the desired twist is zero (None: stop).
@@ -187,7 +187,7 @@ class Steering(Task):
         Aligns the wheels before a start from standstill, so the body does not have to move
         sideways on its legs while the wheels turn (e.g. a quarter turn before a crab).
         """
-        self.preview = None if twist is None else finite_array(twist, "preview", ((3,),), self.name).copy()
+        self.preview = None if twist is None else finite_array(twist, "preview", ((3,),), self.name, MAX_VELOCITY, "m/s or rad/s").copy()
         self._native.set_preview(np.zeros(3) if self.preview is None else self.preview, self.preview is not None)
 
     def aligned(self, tol: float = 0.02) -> bool:

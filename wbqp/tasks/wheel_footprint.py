@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import native
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import finite_array, register
+from ..terms import MAX_POSITION, MAX_VELOCITY, finite_array, register
 from .base import Task
 
 
@@ -80,9 +80,9 @@ class WheelFootprint(Task):
     def set_target(self, value, velocity=None) -> None:
         """``value``: the centres' x, y [m, base axes], (2f,) or (f, 2); ``velocity`` [m/s], same shapes."""
         f = len(self.wheels)
-        self._native.set_target(finite_array(value, "target", ((f, 2), (2 * f,)), self.name).reshape(-1))
+        self._native.set_target(finite_array(value, "target", ((f, 2), (2 * f,)), self.name, MAX_POSITION, "m").reshape(-1))
         if velocity is not None:
-            velocity = finite_array(velocity, "velocity", ((f, 2), (2 * f,)), self.name).reshape(-1)
+            velocity = finite_array(velocity, "velocity", ((f, 2), (2 * f,)), self.name, MAX_VELOCITY, "m/s").reshape(-1)
         self._velocity = self._set_velocity(velocity)
 
     def row_labels(self) -> list[str]:
