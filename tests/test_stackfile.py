@@ -81,7 +81,7 @@ BAD = [
     ("  - [posture]", "  - [posture, ghost]", ["key 'levels'", "'ghost' is not a defined task", "posture"]),
     ("  - [posture]", "  - [posture, com]", ["key 'levels'", "used more than once", "com"]),
     ("constraints: [limits]", "constraints: []", ["key 'tasks'", "used in no level", "limits"]),
-    ("dt: 0.002", "dt: -1", ["key 'dt'", "positive number of seconds"]),
+    ("dt: 0.002", "dt: -1", ["key 'dt'", "number of seconds in [1e-06, 1]"]),
     ("backend: nullspace", "backend: nullspaec", ["key 'backend'", "nullspace"]),
     ("dt: 0.002", "dt: 0.002\nlevles: []", ["key 'levles'", "levels"]),
     ("robot: centauro", "robot: centaur", ["key 'robot'", "centauro"]),
@@ -103,6 +103,14 @@ BAD = [
     ("constraints: [limits]", "damping: {2: true}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
     ("constraints: [limits]", "damping: {2: '0.1'}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
     ("constraints: [limits]", "damping: {2: {damping: true}}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
+    # issue 13: numbers out of range for their key, empty wheel lists, gain·dt at load time
+    ("dt: 0.002", "dt: 1e300", ["key 'dt'", "in [1e-06, 1]", "1e+300"]),
+    ("dt: 0.002", "dt: 1e-300", ["key 'dt'", "in [1e-06, 1]"]),
+    ("gain: 5.0,", "gain: 1e300,", ["task 'hand'", "key 'gain'", "gain·dt > 1"]),
+    ("{type: Contact}", "{type: Contact, wheels: []}", ["task 'contacts'", "key 'wheels'", "non-empty list", "wheel_1"]),
+    ("{type: Contact}", "{type: Contact, wheels: 1.5}", ["task 'contacts'", "key 'wheels'", "non-empty list"]),
+    ("gain: 50.0}", "gain: 50.0, margin: 1e300}", ["task 'limits'", "key 'margin'", "(+"]),
+    ("indices: [0, 1, 2]", "indices: [0, 1, -9223372036854775807]", ["key 'tasks.hand.indices.2'", "2^53"]),
 ]
 
 
@@ -116,6 +124,32 @@ def test_bad_stack_files_name_file_task_key_and_options(robot, tmp_path, old, ne
     assert str(path) in msg
     for f in fragments:
         assert f in msg, (f, msg)
+
+
+def test_numbers_without_a_dot_are_numbers(robot, tmp_path):
+    # YAML 1.1 reads 1e-3 as a string; a stack file reads it as the number (as YAML 1.2 does)
+    stack = wbqp.load_stack(_write(tmp_path, GOOD.replace("dt: 0.002", "dt: 2e-3").replace("gain: 5.0", "gain: 5E0")),
+                            robot)
+    assert stack.dt == 0.002 and stack.task("hand").gain == 5.0
+
+
+def test_too_many_levels_or_tasks_are_refused_before_anything_is_built(robot, tmp_path):
+    many = "robot: centauro\nlevels:\n" + "".join(f"  - [c{i}]\n" for i in range(70)) + "tasks:\n" + "".join(
+        f"  c{i}: {{type: CoM}}\n" for i in range(70))
+    with pytest.raises(wbqp.StackFileError, match="70 levels; a stack file has at most 64"):
+        wbqp.load_stack(_write(tmp_path, many), robot)
+    many = "robot: centauro\nlevels:\n  - [c0]\ntasks:\n" + "".join(f"  c{i}: {{type: CoM}}\n" for i in range(300))
+    with pytest.raises(wbqp.StackFileError, match="300 task definitions; a stack file has at most 256"):
+        wbqp.load_stack(_write(tmp_path, many), robot)
+
+
+def test_a_long_message_is_cut_and_still_names_the_file(robot, tmp_path):
+    name = "x" * 300
+    path = _write(tmp_path, GOOD.replace("distal_link: arm1_7", f"distal_link: {name}"))
+    with pytest.raises(wbqp.StackFileError) as exc:
+        wbqp.load_stack(path, robot)
+    msg = str(exc.value)
+    assert msg.startswith(str(path)) and "key 'distal_link'" in msg and len(msg) <= wbqp.errors.MESSAGE_LIMIT
 
 
 def test_not_yaml_not_a_mapping_and_missing_file(robot, tmp_path):
@@ -155,19 +189,16 @@ def test_a_robot_given_by_its_path_matches_the_robot(robot, tmp_path):
     (b"dt: !!map 1\n", "explicit tag"),
     (b"a: &a [x, x, x, x, x, x, x, x, x, x]\n" + b"".join(
         f"{c}: &{c} [{', '.join(['*' + chr(ord(c) - 1)] * 10)}]\n".encode() for c in "bcdefghij") + b"tasks: *j\n",
-     "expands to more than 20000 YAML nodes"),
+     "expands to more than 10000 YAML nodes"),
     (b"dt: 0.001\ntasks: {c: {type: CoM, indices: [9223372036854775808]}}\n", "key 'tasks.c.indices.0'"),
     (b"dt: 1" + b"0" * 30 + b"\ntasks: {}\n", "key 'dt': an integer beyond"),
 ])
 def test_a_malformed_file_gets_a_clear_error_before_anything_is_built(robot, tmp_path, content, fragment):
-    """Issue 13's stack-file cases that leaked an exception from YAML or numpy, or hung (billion laughs)."""
-    import time
-
+    """Issue 13's stack-file cases that leaked an exception from YAML or numpy, or hung (billion laughs;
+    the time of each is measured by benchmarks/fuzz_stack.py)."""
     path = tmp_path / "bad.yaml"
     path.write_bytes(content)
-    start = time.perf_counter()
     with pytest.raises(wbqp.StackFileError) as info:
         wbqp.load_stack(path, robot)
-    assert time.perf_counter() - start < 2.0
     assert str(path) in str(info.value) and fragment in str(info.value), str(info.value)
     assert len(str(info.value)) < 500

@@ -39,7 +39,7 @@ from . import native
 from .errors import InvalidInput
 from .hqp import InfeasibleHardConstraints, Level, NoSolutionFound, Solver
 from .hqp.backends.native import NativeBackend
-from .stack import Stack, refuse_bad_rows
+from .stack import DEFAULT_DT, Stack, refuse_bad_rows
 from .terms import finite_float
 
 log = logging.getLogger(__name__)
@@ -118,7 +118,7 @@ class IKController:
             raise InvalidInput(f"on_failure must be 'partial' or 'raise', not {on_failure!r}")
         self.robot = robot
         self.stack = stack
-        self.dt = finite_float(dt if dt is not None else (stack.dt or 0.001), "dt", low=1e-6)
+        self.dt = finite_float(dt if dt is not None else (stack.dt or DEFAULT_DT), "dt", low=1e-6)
         self.backend = backend or stack.backend or "default"
         self.on_failure = on_failure
         self.solver = Solver(self.backend, on_failure=on_failure, **backend_options)

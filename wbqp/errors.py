@@ -10,6 +10,22 @@ class WbqpError(Exception):
     """Root of every wbqp error."""
 
 
+#: The longest a stack file's error message gets [characters]; longer parts are cut with "…".
+MESSAGE_LIMIT = 480
+
+
+def name_list(names: Iterable[str], limit: int = 6) -> str:
+    """``names`` joined for a message, the first ``limit`` shown and the rest counted."""
+    names = [str(n) for n in names]
+    more = len(names) - limit
+    return ", ".join(names[:limit]) + (f" (+{more} more)" if more > 0 else "")
+
+
+def _cut(text: str, limit: int) -> str:
+    """``text`` cut to ``limit`` characters, the cut marked."""
+    return text if len(text) <= limit else text[: max(limit - 1, 0)] + "…"
+
+
 def _closest_first(name: str, valid: Iterable[str], limit: int = 12) -> list[str]:
     """Return ``valid`` with the closest matches to ``name`` first, at most ``limit`` names."""
     valid = list(valid)
@@ -80,5 +96,6 @@ class StackFileError(WbqpError):
         self.path = str(path)
         self.task = task
         self.key = key
-        where = self.path + (f", task {task!r}" if task else "") + (f", key {key!r}" if key else "")
-        super().__init__(f"{where}: {message}")
+        where = _cut(self.path, 160) + (f", task {_cut(repr(task), 60)}" if task else "") + \
+            (f", key {_cut(repr(key), 60)}" if key else "")
+        super().__init__(f"{where}: {_cut(message, MESSAGE_LIMIT - len(where) - 2)}")

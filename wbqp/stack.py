@@ -27,6 +27,9 @@ from .hqp import Level
 from .hqp.problem import check_damping
 from .terms import Term, finite_float, finite_vector
 
+#: The control period [s] of a controller whose stack and constructor give none.
+DEFAULT_DT = 0.001
+
 
 def _rows(M) -> int:
     return 0 if M is None else M.shape[0]

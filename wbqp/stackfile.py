@@ -27,15 +27,16 @@ silently ignored (an unknown key, a defined but unused task, a task used twice a
 from __future__ import annotations
 
 import inspect
+import re
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 from . import _paths
-from .errors import StackFileError, WbqpError, _closest_first
-from .stack import Stack
-from .terms import registered
+from .errors import StackFileError, WbqpError, _closest_first, _cut
+from .stack import DEFAULT_DT, Stack
+from .terms import echo, registered
 
 _TOP_KEYS = ("robot", "dt", "backend", "levels", "damping", "constraints", "tasks", "description", "format")
 _STACK_KEYS = ("type", "weight")  # keys of a task definition that belong to the stack
@@ -44,17 +45,21 @@ _INTERNAL = {"self", "robot", "name", "default_disabled"}
 
 
 #: bounds on what a stack file may be before anything is built from it
-MAX_BYTES = 1 << 20  # 1 MiB
+MAX_BYTES = 256 << 10  # 256 KiB (the shipped stack files are 1-3 KiB)
 MAX_DEPTH = 32  # nested mappings and sequences
-MAX_NODES = 20_000  # YAML nodes once anchors and aliases are expanded
+MAX_NODES = 10_000  # YAML nodes, as written and once anchors and aliases are expanded
 MAX_INT = 2**53  # integers beyond ±2^53 are not exact as floats (and overflow numpy's int64 past 2^63)
 ECHO = 200  # characters of an offending value echoed in a message
 
 
+DT_RANGE = (1e-6, 1.0)  # s: the control periods a stack file may give
+MAX_LEVELS = 64  # priority levels in a stack file
+MAX_TASKS = 256  # task definitions in a stack file
+
+
 def _echo(value) -> str:
     """``repr(value)``, cut to about ECHO characters."""
-    text = repr(value)
-    return text if len(text) <= ECHO else text[: ECHO - 12] + f"… ({len(text)} chars)"
+    return echo(value, ECHO)
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -65,6 +70,7 @@ class _StrictLoader(yaml.SafeLoader):
     """
 
     _depth = 0
+    _nodes = 0
 
     def compose_node(self, parent, index):
         event = self.peek_event()
@@ -72,6 +78,9 @@ class _StrictLoader(yaml.SafeLoader):
         if not isinstance(event, yaml.AliasEvent) and tag not in (None, "!"):
             raise yaml.constructor.ConstructorError(None, None, f"explicit tag {tag} is not allowed in a stack file",
                                                     event.start_mark)
+        self._nodes += 1
+        if self._nodes > MAX_NODES:  # counted as they are read: reading them is what takes the time
+            raise yaml.constructor.ConstructorError(None, None, f"more than {MAX_NODES} YAML nodes", event.start_mark)
         self._depth += 1
         if self._depth > MAX_DEPTH:
             raise yaml.constructor.ConstructorError(None, None, f"nested deeper than {MAX_DEPTH} levels",
@@ -129,7 +138,7 @@ def read_yaml(path: Path):
             raise StackFileError(path, f"expands to more than {MAX_NODES} YAML nodes (anchors and aliases)")
         data = loader.construct_document(node) if node is not None else None
     except yaml.YAMLError as exc:
-        raise StackFileError(path, f"not valid YAML: {_cut(str(exc))}") from None
+        raise StackFileError(path, f"not valid YAML: {_cut(str(exc), 2 * ECHO)}") from None
     except RecursionError:
         raise StackFileError(path, "not valid YAML: nested too deeply") from None
     finally:
@@ -138,10 +147,6 @@ def read_yaml(path: Path):
     if big is not None:
         raise StackFileError(path, f"an integer beyond ±2^53 (not exact as a number of the stack)", key=big)
     return data
-
-
-def _cut(text: str, n: int = 2 * ECHO) -> str:
-    return text if len(text) <= n else text[: n - 12] + f"… ({len(text)} chars)"
 
 
 def _no_duplicates(loader, node, deep=False):
@@ -159,6 +164,9 @@ def _no_duplicates(loader, node, deep=False):
 
 
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _no_duplicates)
+# YAML 1.1 reads 1e-3 and 1e300 (no dot) as strings; stack files read them as numbers, as YAML 1.2 does
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
+                                    list("-+0123456789"))
 
 
 def _valid(name, options) -> str:
@@ -201,8 +209,9 @@ def load_stack(path, robot=None) -> Stack:
             raise StackFileError(path, f"unknown key; valid keys (closest first): {_valid(key, _TOP_KEYS)}", key=str(key))
     robot = _robot(path, data, robot)
     dt = data.get("dt")
-    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not np.isfinite(dt) or dt <= 0):
-        raise StackFileError(path, f"dt must be a positive number of seconds, got {_echo(dt)}", key="dt")
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not DT_RANGE[0] <= dt <= DT_RANGE[1]):
+        raise StackFileError(path, f"dt must be a number of seconds in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}], got {_echo(dt)}",
+                             key="dt")
     backend = data.get("backend")
     if backend is not None:
         from .hqp import backends
@@ -216,7 +225,9 @@ def load_stack(path, robot=None) -> Stack:
         raise StackFileError(path, "'tasks' must be a mapping of task names to definitions (type + fields)", key="tasks")
     bad = [n for n in defs if not isinstance(n, str)]
     if bad:
-        raise StackFileError(path, f"task names must be strings, got {bad!r} (quote them)", key="tasks")
+        raise StackFileError(path, f"task names must be strings, got {_echo(bad)} (quote them)", key="tasks")
+    if len(defs) > MAX_TASKS:
+        raise StackFileError(path, f"{len(defs)} task definitions; a stack file has at most {MAX_TASKS}", key="tasks")
     levels = _levels(path, data, defs)
     hard = _names(path, data.get("constraints", []) or [], defs, "constraints")
     used = [n for lvl in levels for n in lvl] + hard
@@ -235,6 +246,12 @@ def load_stack(path, robot=None) -> Stack:
                 stack.add(terms[n], level=k + 1, weight=weight)
             except WbqpError as exc:
                 raise StackFileError(path, str(exc), task=n, key="weight") from None
+    period = float(dt) if dt is not None else DEFAULT_DT
+    for n in used:  # the controller refuses gain·dt > 1 (it overshoots): say so here, naming the file
+        if terms[n].max_gain * period > 1.0 + 1e-12:
+            raise StackFileError(path, f"gain {terms[n].max_gain:g} 1/s with dt {period:g} s"
+                                 f"{'' if dt is not None else ' (the default)'} gives gain·dt > 1, which overshoots",
+                                 task=n, key="gain")
     for n in hard:
         if "weight" in defs[n]:
             raise StackFileError(path, "a hard constraint has no weight", task=n, key="weight")
@@ -242,18 +259,19 @@ def load_stack(path, robot=None) -> Stack:
     damping = data.get("damping")
     if damping is not None and not isinstance(damping, dict):
         raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "
-                             f"got {damping!r}", key="damping")
+                             f"got {_echo(damping)}", key="damping")
 
     def number(v, what, level):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise StackFileError(path, f"damping of level {level!r}: {what} must be a number, got {v!r}", key="damping")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or np.isnan(v):
+            raise StackFileError(path, f"damping of level {_echo(level)}: {what} must be a number, got {_echo(v)}",
+                                 key="damping")
         return float(v)
 
     for level, spec in (damping or {}).items():
         if isinstance(spec, dict):
             bad = [k for k in spec if k not in ("damping", "step_limit")]
             if bad:
-                raise StackFileError(path, f"damping of level {level!r}: unknown keys {bad}; valid: damping, step_limit",
+                raise StackFileError(path, f"damping of level {_echo(level)}: unknown keys {bad}; valid: damping, step_limit",
                                      key="damping")
             args = (number(spec.get("damping", 0.0), "damping", level),
                     number(spec.get("step_limit", float("inf")), "step_limit", level))
@@ -262,7 +280,7 @@ def load_stack(path, robot=None) -> Stack:
         try:
             stack.set_damping(level, *args)
         except WbqpError as exc:
-            raise StackFileError(path, f"damping {{{level!r}: {spec!r}}}: {exc}", key="damping") from None
+            raise StackFileError(path, f"damping {{{_echo(level)}: {_echo(spec)}}}: {exc}", key="damping") from None
     return stack
 
 
@@ -297,10 +315,10 @@ def _names(path, items, defs, key: str) -> list[str]:
     if isinstance(items, str):
         items = [items]
     if not isinstance(items, list):
-        raise StackFileError(path, f"{key} must be a list of task names, got {items!r}", key=key)
+        raise StackFileError(path, f"{key} must be a list of task names, got {_echo(items)}", key=key)
     for n in items:
         if not isinstance(n, str) or n not in defs:
-            raise StackFileError(path, f"{n!r} is not a defined task; defined (closest first): {_valid(str(n), defs)}", key=key)
+            raise StackFileError(path, f"{_echo(n)} is not a defined task; defined (closest first): {_valid(str(n), defs)}", key=key)
     return list(items)
 
 
@@ -308,6 +326,8 @@ def _levels(path, data, defs) -> list[list[str]]:
     levels = data.get("levels")
     if not isinstance(levels, list) or not levels:
         raise StackFileError(path, "'levels' must be a non-empty list of levels, each a list of task names", key="levels")
+    if len(levels) > MAX_LEVELS:
+        raise StackFileError(path, f"{len(levels)} levels; a stack file has at most {MAX_LEVELS}", key="levels")
     out = []
     for k, lvl in enumerate(levels):
         names = _names(path, lvl, defs, "levels")
@@ -319,13 +339,13 @@ def _levels(path, data, defs) -> list[list[str]]:
 
 def _term(path, robot, name: str, spec):
     if not isinstance(spec, dict):
-        raise StackFileError(path, f"a task definition is a mapping with 'type' and fields, got {spec!r}", task=name)
+        raise StackFileError(path, f"a task definition is a mapping with 'type' and fields, got {_echo(spec)}", task=name)
     types = registered()
     kind = spec.get("type")
     if kind is None:
         raise StackFileError(path, f"missing 'type'; types: {', '.join(types)}", task=name, key="type")
     if not isinstance(kind, str):
-        raise StackFileError(path, f"type must be a type name, got {kind!r}; types: {', '.join(types)}", task=name, key="type")
+        raise StackFileError(path, f"type must be a type name, got {_echo(kind)}; types: {', '.join(types)}", task=name, key="type")
     kind = _ALIASES.get(kind, kind)
     if kind not in types:
         raise StackFileError(path, f"unknown type {spec['type']!r}; types (closest first): {_valid(kind, types)}",
@@ -344,7 +364,7 @@ def _term(path, robot, name: str, spec):
                                  f"{_valid(key, [*params, *_STACK_KEYS])}", task=name, key=key)
         default = params[key].default
         if isinstance(default, bool) and not isinstance(value, bool):
-            raise StackFileError(path, f"{key} must be true or false, got {value!r}", task=name, key=key)
+            raise StackFileError(path, f"{key} must be true or false, got {_echo(value)}", task=name, key=key)
         kwargs[key] = value
     missing = [k for k, p in params.items() if p.default is inspect.Parameter.empty and k not in kwargs]
     if missing:

@@ -27,8 +27,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .. import native
-from ..errors import InvalidInput, JointNotFound
-from ..terms import actuated_joints, finite_float, register
+from ..errors import InvalidInput, JointNotFound, name_list
+from ..terms import actuated_joints, finite_float, key_error, register
 from .base import Constraint
 
 
@@ -62,7 +62,8 @@ class JointPositionLimits(Constraint):
         self.q_max = hi_all[self._q] - self.margin
         bad = [j for j, a, b in zip(self.joints, self.q_min, self.q_max) if a > b]
         if bad:
-            raise InvalidInput(f"{self.name}: margin {self.margin} rad is wider than half the range of {bad}")
+            raise key_error("margin", f"{self.name}: margin {self.margin:g} rad is wider than half the range of "
+                            f"{name_list(bad)}")
         self._v = np.array(v, dtype=int)
         self._native = native.module().JointLimits(robot.nv, self._q.tolist(), v, self.q_min, self.q_max, False)
         self._native.set_gain(self._gain)

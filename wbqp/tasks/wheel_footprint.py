@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import native
 from ..errors import FrameNotFound, InvalidInput
-from ..terms import MAX_POSITION, MAX_VELOCITY, finite_array, register
+from ..terms import MAX_POSITION, MAX_VELOCITY, echo, finite_array, key_error, register
 from .base import Task
 
 
@@ -29,6 +29,10 @@ def wheel_specs(robot, wheels, key: str = "wheels"):
         return list(robot.wheels)
     if isinstance(wheels, (str, int)):
         wheels = [wheels]
+    valid = ", ".join(w.wheel for w in robot.wheels)
+    if not isinstance(wheels, (list, tuple)) or not wheels:
+        raise key_error(key, f"{key} must be a non-empty list of wheel names or leg numbers ({valid}), or left out "
+                        f"for every wheel; got {echo(wheels)}")
     out = []
     for w in wheels:
         try:
