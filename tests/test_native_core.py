@@ -150,9 +150,9 @@ def test_infeasible_hard_rows_and_a_scaled_feasible_pair():
     assert sol.x[0] == pytest.approx(1.0, abs=1e-12)
 
 
-def _stored(tag):
-    """A hierarchy of benchmarks/hqp_degenerate.py that once went wrong, from tests/data."""
-    d = np.load(REPO / "tests" / "data" / f"hqp_degenerate_{tag}.npz")
+def _stored(tag, stem="hqp_degenerate"):
+    """A hierarchy of benchmarks/hqp_degenerate.py (or another) that once went wrong, from tests/data."""
+    d = np.load(REPO / "tests" / "data" / f"{stem}_{tag}.npz" if tag else REPO / "tests" / "data" / f"{stem}.npz")
     keys = ("A", "b", "C", "lower", "upper", "weights")
     levels = [hqp.Level(**{k: d[f"L{i}_{k}"] for k in keys if f"L{i}_{k}" in d},
                         damping=float(d[f"L{i}_damping"]), step_limit=float(d[f"L{i}_step_limit"]))
@@ -170,6 +170,18 @@ def test_a_level_starts_only_from_inherited_rows_on_their_bound(tag):
     sol = hqp.solve(levels, hard, backend="native")
     assert sol.status == ["optimal"] * len(levels)
     assert np.max(hard.violation(sol.x) / np.linalg.norm(hard.C, axis=1)) <= 1e-9  # scaled by the row norms
+
+
+def test_a_skipped_row_is_not_broken_by_the_working_sets_correction():
+    """The balance stack after a joint came back inside its limits (issue 13's recovery test): the
+    last level's working set was full and ill-conditioned, and the correction that put a row back
+    on its bound (2.8e-11 off) moved two rows in its span, which the ratio test skips, across their
+    velocity bounds by 4e-7 and then 4.7e-5. The step now leaves the rows within tolerance alone
+    when a skipped row would break."""
+    levels, hard = _stored(None, "hqp_skipped_row")
+    sol = hqp.solve(levels, hard, backend="native")
+    assert sol.status == ["optimal"] * len(levels)
+    assert np.max(hard.violation(sol.x) / (1.0 + np.abs(np.where(hard.C @ sol.x > 0, hard.upper, hard.lower)))) <= 1e-10
 
 
 @pytest.mark.parametrize("backend", ["native", "nullspace"])

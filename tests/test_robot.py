@@ -245,3 +245,45 @@ def test_integrate_and_random_configuration_refuse_what_they_cannot_use(robot):
     for spread in (np.nan, np.inf, -1.0):
         with pytest.raises(wbqp.InvalidInput, match="spread must be a finite number"):
             robot.random_configuration(np.random.default_rng(0), spread=spread)
+
+
+def _scaled(robot, q, joint, factor):
+    """q with the unit block of ``joint`` (its quaternion or (cos, sin)) scaled by ``factor``."""
+    q = q.copy()
+    _, at, size = next(u for u in robot._units if u[0] == joint)
+    q[at : at + size] *= factor
+    return q, slice(at, at + size)
+
+
+@pytest.mark.parametrize("joint", ["root_joint", "j_wheel_1"])
+def test_unit_blocks_are_normalised_within_the_tolerance_and_refused_beyond(robot, joint):
+    """Issue 13: a zero quaternion or wheel (cos, sin) was accepted, and q_next kept it."""
+    tol = wbqp.robot.UNIT_TOLERANCE
+    for factor in (0.0, 1e-10, 1 - 2 * tol, 1 + 2 * tol):
+        q, _ = _scaled(robot, robot.home(), joint, factor)
+        for call in (robot.update, lambda q: robot.difference(robot.home(), q)):
+            with pytest.raises(wbqp.InvalidInput, match=f"joint '{joint}'.* must be 1 within {tol:g}"):
+                call(q)
+    q, block = _scaled(robot, robot.home(), joint, 1 + 0.5 * tol)
+    robot.update(q)
+    np.testing.assert_allclose(robot.q, robot.home(), atol=1e-15)
+    assert abs(np.linalg.norm(robot.integrate(q, np.zeros(robot.nv))[block]) - 1.0) < 1e-15
+    # the compiled tick applies the same rule: the same command as from the unit q, and a unit q_next
+    stack = wbqp.load_stack("centauro_balance", robot)
+    qdot, q_next = wbqp.IKController(robot, stack).step(q)
+    ref, ref_next = wbqp.IKController(robot, wbqp.load_stack("centauro_balance", robot)).step(robot.home())
+    np.testing.assert_allclose(qdot, ref, atol=1e-12)
+    assert abs(np.linalg.norm(q_next[block]) - 1.0) < 1e-15
+    ctrl = wbqp.IKController(robot, stack)
+    with pytest.raises(wbqp.InvalidInput, match=f"joint '{joint}'"):
+        ctrl.step(_scaled(robot, robot.home(), joint, 0.0)[0])
+    assert not ctrl._ticked
+
+
+def test_positions_beyond_the_bound_are_refused_by_joint(robot):
+    q = robot.home()
+    q[0] = 2 * wbqp.terms.MAX_POSITION  # the base 20 km from the origin
+    with pytest.raises(wbqp.InvalidInput, match=r"q\[0\] \(joint 'root_joint'\) = 2e\+04 is beyond ±10000"):
+        robot.update(q)
+    with pytest.raises(wbqp.InvalidInput, match="root_joint"):
+        wbqp.IKController(robot, wbqp.load_stack("centauro_balance", robot)).step(q)

@@ -14,6 +14,7 @@ import pytest
 
 import wbqp
 from wbqp.terms import registered
+from wbqp import constraints, tasks
 
 N_CONFIGS = 20
 EPS = 1e-6
@@ -322,3 +323,23 @@ def test_a_trajectory_is_sampled_once_per_tick(robot):
     for k in range(3):
         com.compute(1e-3, k * 1e-3)
     assert calls == [0.0, 1e-3, 2e-3]
+
+
+@pytest.mark.parametrize("make, value, velocity, key, bound", [
+    (lambda r: tasks.CoM(r), [1e5, 0.0, 1.0], None, "target", "±10000 m"),
+    (lambda r: tasks.CoM(r), np.array([0.1, 0.0, 1.0]), np.array([0.0, 2e3, 0.0]), "velocity", "±1000"),
+    (lambda r: tasks.Pelvis(r), lambda r: r.frame_placement("pelvis", r.home()), np.full(6, 1e300), "velocity", "±1000"),
+    (lambda r: tasks.Pelvis(r), np.array([0.0, 1e300, 0.0]), None, "target", "±10000 m"),
+    (lambda r: tasks.Posture(r), lambda r: np.full(r.nq, 1e300), None, "reference", "±10000"),
+    (lambda r: tasks.JointVelocity(r), lambda r: np.full(len(r.actuated_joint_names), 1e4), None, "target", "±1000 rad/s"),
+    (lambda r: tasks.WheelFootprint(r), np.full(8, 1e5), None, "target", "±10000 m"),
+    (lambda r: tasks.Steering(r), [1e4, 0.0, 0.0], None, "target", "±1000"),
+    (lambda r: constraints.Contact(r), np.full(12, -1e5), None, "target", "±10000 m"),
+])
+def test_absurd_targets_are_refused_by_key(robot, make, value, velocity, key, bound):
+    """Issue 13: a target of 1e300 made a tick take 25 s; the bounds are docs/ik.md's "bounds on inputs"."""
+    term = make(robot)
+    value = value(robot) if callable(value) else value
+    with pytest.raises(wbqp.InvalidInput) as exc:
+        term.set_target(value, velocity)
+    assert exc.value.key == key and bound in str(exc.value) and len(str(exc.value)) < 300, str(exc.value)

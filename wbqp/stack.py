@@ -25,7 +25,7 @@ import numpy as np
 from .errors import InvalidInput
 from .hqp import Level
 from .hqp.problem import check_damping
-from .terms import Term, finite_float, finite_vector
+from .terms import Term, echo, finite_float, finite_vector, is_scalar
 
 #: The control period [s] of a controller whose stack and constructor give none.
 DEFAULT_DT = 0.001
@@ -221,12 +221,12 @@ class Stack:
         term = self.task(name)
         if term in self._hard:
             raise InvalidInput(f"{name!r} is a hard constraint: it has no weight")
-        if np.ndim(weight) == 0:
+        if is_scalar(weight):
             self._weights[name] = finite_float(weight, "weight", low=0.0)
         else:
             w = finite_vector(weight, "weight", owner=name)
             if (w < 0).any():
-                raise InvalidInput(f"{name}: weights must be non-negative, got {w}")
+                raise InvalidInput(f"{name}: weights must be non-negative, got {echo(w.tolist())}")
             rows = term.n_rows
             if rows is None:
                 raise InvalidInput(f"{name}: its number of rows varies from tick to tick; give it a scalar weight")

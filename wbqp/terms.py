@@ -55,6 +55,14 @@ def key_error(key: str, message: str) -> InvalidInput:
     return exc
 
 
+def is_scalar(value) -> bool:
+    """Whether ``value`` is one value (a number, bool or 0-d array), not a list; ragged lists are not scalars."""
+    try:
+        return np.ndim(value) == 0
+    except (TypeError, ValueError):  # a ragged nesting numpy cannot shape
+        return False
+
+
 def echo(value, limit: int = 120) -> str:
     """``repr(value)`` cut to about ``limit`` characters, for an error message."""
     text = repr(value)
@@ -63,7 +71,7 @@ def echo(value, limit: int = 120) -> str:
 
 def finite_float(value, key: str, *, low: float | None = None, high: float | None = None) -> float:
     """``value`` as a finite float in [low, high]; the error names ``key``."""
-    if isinstance(value, (str, bytes)) or np.ndim(value) != 0:
+    if isinstance(value, (str, bytes)) or not is_scalar(value):
         raise key_error(key, f"{key} must be a number, got {echo(value)}")
     try:
         x = float(value)
@@ -80,7 +88,7 @@ def finite_array(value, key: str, shapes: tuple[tuple[int, ...], ...] | None = N
     """``value`` as a finite float array of one of ``shapes`` (any 1-D if None), every entry within
     ±``bound`` [``unit``] if given (:data:`MAX_POSITION`, :data:`MAX_VELOCITY`); errors name ``owner`` and ``key``."""
     where = f"{owner}: " if owner else ""
-    if isinstance(value, (str, bytes, dict)) or (np.ndim(value) == 0 and isinstance(value, bool)):
+    if isinstance(value, (str, bytes, dict)) or isinstance(value, bool):
         raise key_error(key, f"{where}{key} must be numbers, got {echo(value)}")
     try:
         arr = np.array(value, dtype=float)
@@ -106,7 +114,7 @@ def _where(mask: np.ndarray) -> str:
 def finite_vector(value, key: str, size: int | None = None, owner: str = "", bound: float | None = None,
                   unit: str = "") -> np.ndarray:
     """``value`` as a finite 1-D float array (of length ``size`` if given, within ±``bound``); errors name ``owner`` and ``key``."""
-    if size == 1 and np.ndim(value) == 0:
+    if size == 1 and is_scalar(value):
         value = [value]
     return finite_array(value, key, None if size is None else ((size,),), owner, bound, unit)
 

@@ -1130,7 +1130,9 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   // row enters among the tied blocking ones and leaves among the wrong-signed ones.
   int degenerate = 0;
   // the ratio test of the step p_ from w_ over the rows not in W: the first row it reaches
-  // (block, its side) and the step fraction alpha ≤ 1; rows in the span of W's rows are skipped
+  // (block, its side) and the step fraction alpha ≤ 1; rows in the span of W's rows are skipped.
+  // skip_broken: a skipped row ends beyond its bound's tolerance at w + alpha·p (see below)
+  bool skip_broken = false;
   auto ratio_test = [&](double pn, double& alpha, Index& block, int& block_side) {
     gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
     gq_p_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * p_.head(nvar);
@@ -1168,7 +1170,14 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       in_w_[block] = kSkip;
       skipped_.push_back(static_cast<int>(block));
     }
-    for (int s : skipped_) in_w_[s] = 0;
+    skip_broken = false;
+    for (int s : skipped_) {
+      in_w_[s] = 0;
+      const Row& row = rows_[cand_[s]];
+      const double gv = gq_w_[s] + alpha * gq_p_[s];
+      if (gv < loq_[s] - s_.feas_tol * (1.0 + std::abs(row.lo)) || gv > hiq_[s] + s_.feas_tol * (1.0 + std::abs(row.hi)))
+        skip_broken = true;
+    }
     skipped_.clear();
   };
   // res_ ← K w − d and grad_ ← Kᵀ res_, the objective's gradient at w
@@ -1205,6 +1214,25 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       Index block = -1;
       int block_side = 0;
       ratio_test(pn, alpha, block, block_side);
+      if (skip_broken && wqr_.size) {
+        // A row in W's span is skipped because the part of p in W's nullspace cannot move it; but
+        // p also carries the correction that puts W's rows back on their bounds, which moves such a
+        // row by βᵀ(t_W − G_W w) (g = G_Wᵀβ). That is not round-off when a row joined W off its
+        // bound within tolerance (set_work, a block at alpha 0) and W is ill-conditioned: a
+        // correction of 2.8e-11 through |R_jj| down to 6.5e-5 broke a skipped velocity bound by
+        // 4.7e-5 (tests/data/hqp_skipped_row.npz). Then the step leaves the rows of W that are
+        // within tolerance of their bounds where they are, as set_work accepts them.
+        eqp_step(nvar, nk, true);
+        pn = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
+        TRACE("  a skipped row broken: step without W's corrections within tolerance, |p| %.3e\n", pn);
+        if (pn > 1e-10 * (1.0 + wn)) {
+          ratio_test(pn, alpha, block, block_side);
+        } else {
+          p_.head(nvar).setZero();
+          alpha = 1.0;
+          block = -1;
+        }
+      }
       bool descent = false;  // p_ is a steepest-descent step, not the minimiser on W
       if (block >= 0 && block == just_dropped && alpha * pn <= 1e-15 * (1.0 + wn)) {
         // The objective is only semi-definite: the minimum-norm minimiser on W may move back
@@ -1352,8 +1380,9 @@ void HierarchySolver::residual(Index nk, Index nvar, const Eigen::Ref<const Vect
 
 // The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), with the
 // working set's updated factorisation G_Wᵀ = Q [R; 0]: the correction that puts W's rows on
-// their targets, then the least-squares step on the nullspace Q[:, |W|:].
-void HierarchySolver::eqp_step(Index nvar, Index nk) {
+// their targets, then the least-squares step on the nullspace Q[:, |W|:]. tolerant: the rows of
+// W within feas_tol·(1 + |bound|) of their bounds (as set_work accepts them) are not moved.
+void HierarchySolver::eqp_step(Index nvar, Index nk, bool tolerant) {
   const Index nw = wqr_.size, nf = nvar - nw;
   p_.head(nvar).setZero();
   if (nw) {  // Rᵀ u = t − G_W w, corr = Q[:, :|W|] u
@@ -1361,6 +1390,10 @@ void HierarchySolver::eqp_step(Index nvar, Index nk) {
       const Active& a = work_[j];
       const double t = a.side > 0 ? hiq_[a.row] : loq_[a.row];
       target_[j] = t - Gq_.row(a.row).head(nvar).dot(w_.head(nvar));
+      if (tolerant) {
+        const Row& row = rows_[cand_[a.row]];
+        if (std::abs(target_[j]) <= s_.feas_tol * (1.0 + std::abs(a.side > 0 ? row.hi : row.lo))) target_[j] = 0.0;
+      }
     }
     wqr_.R.topLeftCorner(nw, nw).triangularView<Eigen::Upper>().transpose().solveInPlace(target_.head(nw));
     p_.head(nvar).noalias() = wqr_.Q.topLeftCorner(nvar, nw) * target_.head(nw);

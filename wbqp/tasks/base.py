@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..terms import MAX_VELOCITY, Term, column_mask, finite_float, finite_vector, integer_list, key_error
+from ..terms import MAX_VELOCITY, Term, column_mask, echo, is_scalar, finite_float, finite_vector, integer_list, key_error
 
 
 class Task(Term):
@@ -84,12 +84,12 @@ class Task(Term):
 
     @gain.setter
     def gain(self, value) -> None:
-        if np.ndim(value) == 0:
+        if is_scalar(value):
             self._gain = finite_float(value, "gain", low=0.0)
         else:
             g = finite_vector(value, "gain")
             if (g < 0).any():
-                raise key_error("gain", f"{self.name}: gain must be non-negative, got {g}")
+                raise key_error("gain", f"{self.name}: gain must be non-negative, got {echo(g.tolist())}")
             self._gain = g
         self._gain_check()
         if self._native is not None:
