@@ -101,13 +101,15 @@ def _values():
 
 
 def _check_file(robot, path: Path) -> None:
-    """Load ``path`` and tick 5 times: a StackFileError naming the file (short), or finite commands."""
+    """Load ``path`` (for ``robot``, or None: the file's) and tick 5 times: a StackFileError naming the
+    file (short), or finite commands."""
     try:
         stack = wbqp.load_stack(path, robot)
     except wbqp.StackFileError as exc:
         msg = str(exc)
         assert str(path) in msg and len(msg) <= MESSAGE_LIMIT, msg
         return
+    robot = stack.robot
     ctrl = wbqp.IKController(robot, stack)
     q = robot.home()
     for _ in range(5):
@@ -142,5 +144,7 @@ def test_any_value_in_any_field_of_a_stack_file_is_a_clear_error_or_runs(robot, 
 
 @pytest.mark.parametrize("path", sorted(CORPUS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_the_corpus_of_files_that_once_failed(robot, path):
-    """Stack files that once leaked an exception, hung or echoed too much (benchmarks/fuzz_stack.py found them)."""
+    """Stack files that leaked an exception, ran out of memory, failed only at the first tick or echoed
+    too much, as benchmarks/fuzz_stack.py found them (shrunk); with a robot given and with the file's."""
     _check_file(robot, path)
+    _check_file(None, path)

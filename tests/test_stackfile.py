@@ -110,6 +110,10 @@ BAD = [
     ("{type: Contact}", "{type: Contact, wheels: []}", ["task 'contacts'", "key 'wheels'", "non-empty list", "wheel_1"]),
     ("{type: Contact}", "{type: Contact, wheels: 1.5}", ["task 'contacts'", "key 'wheels'", "non-empty list"]),
     ("gain: 50.0}", "gain: 50.0, margin: 1e300}", ["task 'limits'", "key 'margin'", "(+"]),
+    ("backend: nullspace", "backend: daqp\ndamping: {2: 0.1}", ["key 'damping'", "cannot damp"]),
+    ("  - [posture]\nconstraints: [limits]\ntasks:\n",
+     "  - [posture, steer]\nconstraints: [limits]\ntasks:\n  steer: {type: Steering, twist_from: nope}\n",
+     ["task 'steer'", "key 'twist_from'", "nope"]),
     ("indices: [0, 1, 2]", "indices: [0, 1, -9223372036854775807]", ["key 'tasks.hand.indices.2'", "2^53"]),
 ]
 
@@ -189,9 +193,11 @@ def test_a_robot_given_by_its_path_matches_the_robot(robot, tmp_path):
     (b"dt: !!map 1\n", "explicit tag"),
     (b"a: &a [x, x, x, x, x, x, x, x, x, x]\n" + b"".join(
         f"{c}: &{c} [{', '.join(['*' + chr(ord(c) - 1)] * 10)}]\n".encode() for c in "bcdefghij") + b"tasks: *j\n",
-     "expands to more than 10000 YAML nodes"),
+     "expands to more than 5000 YAML nodes"),
     (b"dt: 0.001\ntasks: {c: {type: CoM, indices: [9223372036854775808]}}\n", "key 'tasks.c.indices.0'"),
     (b"dt: 1" + b"0" * 30 + b"\ntasks: {}\n", "key 'dt': an integer beyond"),
+    (b"levels: [[a]]\x00\ntasks: {a: {type: CoM}}\n", "not valid YAML"),
+    (b"robot: \"" + b"x" * 300 + b".yaml\"\ntasks: {a: {type: CoM}}\n", "key 'robot'"),
 ])
 def test_a_malformed_file_gets_a_clear_error_before_anything_is_built(robot, tmp_path, content, fragment):
     """Issue 13's stack-file cases that leaked an exception from YAML or numpy, or hung (billion laughs;

@@ -45,7 +45,7 @@ class _NamedLookupError(WbqpError, KeyError):
         shown = _closest_first(str(name), self.valid)
         more = len(self.valid) - len(shown)
         where = f" in {context}" if context else ""
-        msg = f"unknown {self.kind} {name!r}{where}; valid {self.kind}s (closest first): {', '.join(shown)}"
+        msg = f"unknown {self.kind} {_cut(repr(name), 80)}{where}; valid {self.kind}s (closest first): {', '.join(shown)}"
         if more > 0:
             msg += f" (+{more} more)"
         super().__init__(msg)

@@ -35,7 +35,7 @@ import pinocchio as pin
 
 from . import _paths
 from .description import RobotDescription, WheelSpec, load_description
-from .errors import DescriptionError, FrameNotFound, InvalidInput, JointNotFound, RobotNotFound
+from .errors import DescriptionError, FrameNotFound, InvalidInput, JointNotFound, RobotNotFound, _cut
 from .terms import MAX_POSITION
 
 log = logging.getLogger(__name__)
@@ -445,13 +445,25 @@ def load_robot(name_or_path: str | Path, floating: bool = True) -> RobotModel:
     A URDF gives a model without wheel information or MuJoCo scene; its home is the
     neutral configuration. ``floating`` adds a free-flyer root joint (default).
     """
+    if not isinstance(name_or_path, (str, Path)):
+        raise InvalidInput(f"a robot is a name or a path, got {type(name_or_path).__name__}")
     text = str(name_or_path)
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") or path.is_dir():
-        f = path / "robot.yaml" if path.is_dir() else path
-        return _from_description(load_description(f), floating)
-    if path.suffix == ".urdf" or path.suffix == ".xml":
-        return _from_urdf(path, floating)
+    try:
+        is_dir = path.is_dir()
+    except (OSError, ValueError):  # a name no file system has: too long, or with a NUL byte
+        is_dir = False
+    if "\0" in text or len(text) > 4096 or any(len(part) > 255 for part in path.parts):
+        raise RobotNotFound(text, _paths.available_robots() or ["<none found>"], context="the robot descriptions "
+                            "(not a usable file name either)")
+    try:
+        if path.suffix in (".yaml", ".yml") or is_dir:
+            f = path / "robot.yaml" if is_dir else path
+            return _from_description(load_description(f), floating)
+        if path.suffix == ".urdf" or path.suffix == ".xml":
+            return _from_urdf(path, floating)
+    except OSError as exc:  # a path the file system refuses (too long, too deep)
+        raise DescriptionError(_cut(text, 160), f"cannot be read: {exc.strerror or exc}") from None
     found = _paths.find_robot(text)
     if found is None:
         raise RobotNotFound(text, _paths.available_robots() or ["<none found>"], context="the robot descriptions")

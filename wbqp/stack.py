@@ -25,10 +25,12 @@ import numpy as np
 from .errors import InvalidInput
 from .hqp import Level
 from .hqp.problem import check_damping
-from .terms import Term, echo, finite_float, finite_vector, is_scalar
+from .terms import Term, echo, finite_float, finite_vector, is_scalar, key_error
 
 #: The control period [s] of a controller whose stack and constructor give none.
 DEFAULT_DT = 0.001
+#: The most rows one level, or the hard constraints, may have (the shipped stacks have up to 82).
+MAX_LEVEL_ROWS = 1000
 
 
 def _rows(M) -> int:
@@ -140,6 +142,7 @@ class Stack:
         self._levels[level - 1].append(term)
         try:
             self.set_weight(term.name, weight)
+            self._check_rows(self._levels[level - 1], f"level {level}")
         except InvalidInput:
             self.remove(term.name)
             raise
@@ -149,7 +152,21 @@ class Stack:
         """Make ``term`` a hard constraint (held at every level)."""
         self._register(term)
         self._hard.append(term)
+        try:
+            self._check_rows(self._hard, "the hard constraints")
+        except InvalidInput:
+            self.remove(term.name)
+            raise
         return term
+
+    @staticmethod
+    def _check_rows(terms: list[Term], where: str) -> None:
+        """At most MAX_LEVEL_ROWS rows in one level (or in the hard constraints): the solver's workspace
+        grows with the square of a level's rows."""
+        rows = sum(t.n_rows or 0 for t in terms)
+        if rows > MAX_LEVEL_ROWS:
+            raise key_error("levels", f"{where} would have {rows} rows with {terms[-1].name!r}; a level (or the "
+                            f"hard constraints) has at most {MAX_LEVEL_ROWS}")
 
     def remove(self, name: str) -> Term:
         """Take a term out of the stack (an emptied level disappears)."""
@@ -220,18 +237,18 @@ class Stack:
         self._version += 1
         term = self.task(name)
         if term in self._hard:
-            raise InvalidInput(f"{name!r} is a hard constraint: it has no weight")
+            raise key_error("weight", f"{name!r} is a hard constraint: it has no weight")
         if is_scalar(weight):
             self._weights[name] = finite_float(weight, "weight", low=0.0)
         else:
             w = finite_vector(weight, "weight", owner=name)
             if (w < 0).any():
-                raise InvalidInput(f"{name}: weights must be non-negative, got {echo(w.tolist())}")
+                raise key_error("weight", f"{name}: weights must be non-negative, got {echo(w.tolist())}")
             rows = term.n_rows
             if rows is None:
-                raise InvalidInput(f"{name}: its number of rows varies from tick to tick; give it a scalar weight")
+                raise key_error("weight", f"{name}: its number of rows varies from tick to tick; give it a scalar weight")
             if w.size != rows:
-                raise InvalidInput(f"{name}: a per-row weight needs {rows} values (one per row), got {w.size}")
+                raise key_error("weight", f"{name}: a per-row weight needs {rows} values (one per row), got {w.size}")
             self._weights[name] = w
 
     def weight(self, name: str):

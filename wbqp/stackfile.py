@@ -27,6 +27,7 @@ silently ignored (an unknown key, a defined but unused task, a task used twice a
 from __future__ import annotations
 
 import inspect
+from collections import Counter
 import re
 from pathlib import Path
 
@@ -34,7 +35,7 @@ import numpy as np
 import yaml
 
 from . import _paths
-from .errors import StackFileError, WbqpError, _closest_first, _cut
+from .errors import StackFileError, WbqpError, _closest_first, _cut, name_list
 from .stack import DEFAULT_DT, Stack
 from .terms import echo, registered
 
@@ -45,9 +46,9 @@ _INTERNAL = {"self", "robot", "name", "default_disabled"}
 
 
 #: bounds on what a stack file may be before anything is built from it
-MAX_BYTES = 256 << 10  # 256 KiB (the shipped stack files are 1-3 KiB)
+MAX_BYTES = 64 << 10  # 64 KiB (the shipped stack files are 1-3 KiB; reading YAML takes about 10 µs a byte)
 MAX_DEPTH = 32  # nested mappings and sequences
-MAX_NODES = 10_000  # YAML nodes, as written and once anchors and aliases are expanded
+MAX_NODES = 5_000  # YAML nodes, as written and once anchors and aliases are expanded
 MAX_INT = 2**53  # integers beyond ±2^53 are not exact as floats (and overflow numpy's int64 past 2^63)
 ECHO = 200  # characters of an offending value echoed in a message
 
@@ -131,8 +132,9 @@ def read_yaml(path: Path):
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise StackFileError(path, f"is not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r})") from None
-    loader = _StrictLoader(text)
+    loader = None
     try:
+        loader = _StrictLoader(text)  # reads the first characters: a control character fails here
         node = loader.get_single_node()
         if node is not None and _expanded_size(node, MAX_NODES) > MAX_NODES:
             raise StackFileError(path, f"expands to more than {MAX_NODES} YAML nodes (anchors and aliases)")
@@ -142,7 +144,8 @@ def read_yaml(path: Path):
     except RecursionError:
         raise StackFileError(path, "not valid YAML: nested too deeply") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     big = _big_int(data)
     if big is not None:
         raise StackFileError(path, f"an integer beyond ±2^53 (not exact as a number of the stack)", key=big)
@@ -175,9 +178,14 @@ def _valid(name, options) -> str:
 
 def resolve_stack_path(path_or_name) -> Path:
     """A stack file path, or the name of a shipped stack file (``centauro_balance``)."""
+    if not isinstance(path_or_name, (str, Path)):
+        raise StackFileError(_echo(path_or_name), "a stack file is a path or the name of a shipped stack file")
     p = Path(path_or_name)
-    if p.is_file():
-        return p
+    try:
+        if p.is_file():
+            return p
+    except (OSError, ValueError):  # not a usable file name (a NUL byte, too long)
+        raise StackFileError(p, "not a usable file name") from None
     if p.suffix == "" and len(p.parts) == 1:
         found = _paths.find_stack(p.name)
         if found is not None:
@@ -231,9 +239,9 @@ def load_stack(path, robot=None) -> Stack:
     levels = _levels(path, data, defs)
     hard = _names(path, data.get("constraints", []) or [], defs, "constraints")
     used = [n for lvl in levels for n in lvl] + hard
-    dupes = sorted({n for n in used if used.count(n) > 1})
+    dupes = sorted(n for n, k in Counter(used).items() if k > 1)
     if dupes:
-        raise StackFileError(path, f"tasks used more than once in levels/constraints: {dupes}", key="levels")
+        raise StackFileError(path, f"tasks used more than once in levels/constraints: {name_list(dupes)}", key="levels")
     unused = [n for n in defs if n not in used]
     if unused:
         raise StackFileError(path, f"tasks defined but used in no level and no constraint: {unused}", key="tasks")
@@ -245,7 +253,7 @@ def load_stack(path, robot=None) -> Stack:
             try:
                 stack.add(terms[n], level=k + 1, weight=weight)
             except WbqpError as exc:
-                raise StackFileError(path, str(exc), task=n, key="weight") from None
+                raise StackFileError(path, str(exc), task=n, key=getattr(exc, "key", None)) from None
     period = float(dt) if dt is not None else DEFAULT_DT
     for n in used:  # the controller refuses gain·dt > 1 (it overshoots): say so here, naming the file
         if terms[n].max_gain * period > 1.0 + 1e-12:
@@ -255,7 +263,10 @@ def load_stack(path, robot=None) -> Stack:
     for n in hard:
         if "weight" in defs[n]:
             raise StackFileError(path, "a hard constraint has no weight", task=n, key="weight")
-        stack.add_constraint(terms[n])
+        try:
+            stack.add_constraint(terms[n])
+        except WbqpError as exc:
+            raise StackFileError(path, str(exc), task=n, key="constraints" if getattr(exc, "key", None) else None) from None
     damping = data.get("damping")
     if damping is not None and not isinstance(damping, dict):
         raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "
@@ -281,6 +292,17 @@ def load_stack(path, robot=None) -> Stack:
             stack.set_damping(level, *args)
         except WbqpError as exc:
             raise StackFileError(path, f"damping {{{_echo(level)}: {_echo(spec)}}}: {exc}", key="damping") from None
+    if damping and backend is not None:
+        from .hqp.backends import damps
+
+        if not damps(backend):
+            raise StackFileError(path, f"backend {backend!r} cannot damp levels; use backend 'default' or 'nullspace', "
+                                 "or leave damping out", key="damping")
+    for n in used:  # the names a term reads (a Steering task's sources) are checked here, not at the first tick
+        try:
+            terms[n]._bind()
+        except WbqpError as exc:
+            raise StackFileError(path, str(exc), task=n, key=getattr(exc, "key", None)) from None
     return stack
 
 
@@ -306,7 +328,10 @@ def _same_robot(path: Path, name: str, robot) -> bool:
     """Whether the file's ``robot`` (a name or a path relative to the file) is ``robot``."""
     if not name.endswith((".yaml", ".urdf")):
         return name == robot.name
-    target = (path.parent / name).resolve()
+    try:
+        target = (path.parent / name).resolve()
+    except (OSError, ValueError):  # not a usable file name (a NUL byte, too long): not this robot's
+        return False
     source = Path(robot.source).resolve() if getattr(robot, "source", None) else None
     return target == source or target.parent.name == robot.name or target.stem == robot.name
 

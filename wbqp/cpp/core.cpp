@@ -217,6 +217,13 @@ int Core::step(const double* q, double t, double dt, double* x, double* q_next) 
   }
   xdt_ = xo * dt;
   kin_.integrate(kin_.q(), xdt_.data(), q_next);  // from the core's copy of q: q_next may alias q
+  if (!qn.allFinite()) {  // a step too large to integrate: hold the configuration, never return NaN
+    xo.setZero();
+    qn = Eigen::Map<const VectorXd>(kin_.q(), nq);
+    result_.code = kNonFinite;
+    result_.message = "integrating the command gave a non-finite configuration";  // within its reserve
+    return kTickNonFinite;
+  }
   return code;
 }
 

@@ -24,7 +24,7 @@ enum TickCode : int {
   kTickOk = 0,
   kTickLevelFailed = 1,     // Result::code kLevelFailed: x is the solution through the level above (or 0)
   kTickInfeasibleHard = 2,  // x = 0
-  kTickNonFinite = 3,       // a breakdown in the solver, x = 0
+  kTickNonFinite = 3,       // a breakdown in the solver, or a q_next that is not finite: x = 0, q_next = q
   kTickBadGain = 10,        // bad_term's gain·dt > 1 (nothing solved, x = 0)
   kTickBadRows = 11,        // bad_term wrote non-finite rows or bounds that admit no value (x = 0)
   kTickBadQ = 12,           // q is not finite, or a unit block is not unit (x = 0)

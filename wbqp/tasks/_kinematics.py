@@ -14,15 +14,21 @@ import pinocchio as pin
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED  # "world" Jacobians (see wbqp.robot)
 
 
-def unit_normal(normal, key: str = "normal") -> np.ndarray:
-    """``normal`` (3,) normalised; a zero or non-finite vector is refused (the error names ``key``)."""
+def unit_normal(normal, key: str = "normal", max_tilt: float | None = None) -> np.ndarray:
+    """``normal`` (3,) normalised; a zero or non-finite vector is refused, and with ``max_tilt`` [rad] one
+    further than that from the world z axis (the error names ``key``)."""
     from ..terms import finite_vector, key_error
 
     n = finite_vector(normal, key, 3)
-    norm = float(np.linalg.norm(n))
-    if norm < 1e-9:
-        raise key_error(key, f"{key} must be a non-zero 3-vector, got {list(normal)}")
-    return n / norm
+    scale = float(np.abs(n).max())
+    if scale < 1e-9:
+        raise key_error(key, f"{key} must be a non-zero 3-vector, got {n.tolist()}")
+    n = n / scale  # no overflow in the norm of a huge vector
+    n = n / float(np.linalg.norm(n))
+    if max_tilt is not None and n[2] < np.cos(max_tilt):
+        raise key_error(key, f"{key} {n.round(3).tolist()} is {np.degrees(np.arccos(np.clip(n[2], -1, 1))):.0f}° from "
+                        f"the world z axis; a ground normal is within {np.degrees(max_tilt):.0f}° of it")
+    return n
 
 
 def spin_axis_local(robot, spec) -> np.ndarray:

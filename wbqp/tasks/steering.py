@@ -58,6 +58,10 @@ from . import _kinematics as kin
 from .base import Task
 from .wheel_footprint import wheel_specs
 
+#: The steepest ground a Steering task takes [rad]: its normal within 60° of the world z axis (the
+#: wheels' headings are measured in the ground plane, which must not contain the base's x axis).
+MAX_TILT = np.pi / 3
+
 
 @register
 class Steering(Task):
@@ -89,7 +93,7 @@ class Steering(Task):
             if value is not None and not isinstance(value, str):
                 raise key_error(key, f"{name}: {key} is the name of a task in the stack, got {value!r}")
         self.twist_from, self.footprint_from = twist_from, footprint_from
-        self.normal = kin.unit_normal(normal)
+        self.normal = kin.unit_normal(normal, max_tilt=MAX_TILT)
         self._params = {"rate_limit": finite_float(rate_limit, "rate_limit", low=1e-6),
                         "dead_zone": finite_float(dead_zone, "dead_zone", low=0.0),
                         "regulation_gain": finite_float(regulation_gain, "regulation_gain", low=0.0),
@@ -205,26 +209,35 @@ class Steering(Task):
 
         src = None
         if self.twist_from is not None:
-            if self._stack is None:
-                raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} needs the task to be in a stack")
-            src = self._stack.task(self.twist_from)
+            src = self._source("twist_from")
             if not isinstance(src, Frame) or src.base_link != "world":
-                raise InvalidInput(f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}"
-                                   f"{' in ' + repr(src.base_link) if hasattr(src, 'base_link') else ''}: it must be a "
-                                   "Pelvis or Frame task in the world (its target twist is read in world axes)")
+                raise key_error("twist_from", f"{self.name}: twist_from={self.twist_from!r} is a {type(src).__name__}"
+                                f"{' in ' + repr(src.base_link) if hasattr(src, 'base_link') else ''}: it must be a "
+                                "Pelvis or Frame task in the world (its target twist is read in world axes)")
         self._native.set_twist_source(None if src is None else src._native)
         fp, index = None, []
         if self.footprint_from is not None:
-            fp = self._stack.task(self.footprint_from) if self._stack is not None else None
+            fp = self._source("footprint_from")
             if not isinstance(fp, WheelFootprint) or fp.base_link != self.base_link:
-                raise InvalidInput(f"{self.name}: footprint_from={self.footprint_from!r} must name a WheelFootprint "
-                                   f"task of the stack with base_link {self.base_link!r}")
+                raise key_error("footprint_from", f"{self.name}: footprint_from={self.footprint_from!r} must name a "
+                                f"WheelFootprint task of the stack with base_link {self.base_link!r}")
             names = [w.wheel for w in fp.wheels]
             missing = [w.wheel for w in self.wheels if w.wheel not in names]
             if missing:
-                raise InvalidInput(f"{self.name}: footprint task {fp.name!r} has no target for {missing}; it has {names}")
+                raise key_error("footprint_from", f"{self.name}: footprint task {fp.name!r} has no target for "
+                                f"{missing}; it has {names}")
             index = [names.index(w.wheel) for w in self.wheels]
         self._native.set_footprint_source(None if fp is None else fp._native, index)
+
+    def _source(self, key: str):
+        """The stack's term named by ``key`` (twist_from or footprint_from); the error names the key."""
+        name = getattr(self, key)
+        if self._stack is None:
+            raise key_error(key, f"{self.name}: {key}={name!r} needs the task to be in a stack")
+        try:
+            return self._stack.task(name)
+        except InvalidInput as exc:
+            raise key_error(key, f"{self.name}: {key}: {exc}") from None
 
     def desired_twist(self) -> np.ndarray:
         """The twist (3,) [m/s, m/s, rad/s] the wheels were steered for at the last tick, in the base heading frame

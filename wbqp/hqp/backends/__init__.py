@@ -43,6 +43,12 @@ def available() -> list[str]:
     return ["default"] + [n for n in _factories() if _installed(n)]
 
 
+def damps(name: str) -> bool:
+    """Whether backend ``name`` (a valid name) can damp levels (see :attr:`Backend.damps`)."""
+    factory = _factories()[DEFAULT if name == "default" else name]
+    return getattr(factory, "damps", True)  # the cascades (factories, not classes) all damp
+
+
 def make(name: str, **options) -> Backend:
     """Instantiate backend ``name`` (``default`` is :data:`DEFAULT`)."""
     if not isinstance(name, str):

@@ -17,6 +17,8 @@ class Backend:
     """Base class: ``solve(levels, hard, n)`` → (x, status, info)."""
 
     name = "base"
+    #: Whether the backend can damp a level (Level.damping, Level.step_limit); one that cannot refuses such levels.
+    damps = True
 
     def solve(self, levels: list[Level], hard: Level | None, n: int) -> tuple[np.ndarray, list[str], dict]:
         raise NotImplementedError

@@ -105,6 +105,7 @@ def exact_metric(levels: list[Level], rtol: float = 1e-9) -> bool:
 
 class DaqpBackend(Backend):
     name = "daqp"
+    damps = False
 
     def __init__(self, **settings):
         self.settings = {"primal_tol": 1e-9, **settings}

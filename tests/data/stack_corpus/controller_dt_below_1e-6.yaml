@@ -1,0 +1,3 @@
+dt: 1.0e-320
+levels: [[posture]]
+tasks: {posture: {type: Posture}}

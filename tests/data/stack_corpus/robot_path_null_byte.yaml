@@ -1,0 +1,1 @@
+robot: "cent\u0000auro.yaml"
