@@ -580,6 +580,21 @@ double HierarchySolver::level_cost(int k, const Eigen::Ref<const VectorXd>& x) {
   return f;
 }
 
+bool HierarchySolver::hard_rows_hold(const Eigen::Ref<const VectorXd>& x) const {
+  const Index n = n_;
+  for (Index i = 0; i < raw_hard_.m_eq; ++i) {
+    const double b = raw_hard_.b[i];
+    if (!(std::abs(Eigen::Map<const VectorXd>(raw_hard_.A + i * n, n).dot(x) - b) <= s_.hard_tol * (1.0 + std::abs(b))))
+      return false;
+  }
+  for (Index i = 0; i < raw_hard_.m_in; ++i) {
+    const double cx = Eigen::Map<const VectorXd>(raw_hard_.C + i * n, n).dot(x);
+    if (raw_hard_.lower && cx < raw_hard_.lower[i] - s_.hard_tol * (1.0 + std::abs(raw_hard_.lower[i]))) return false;
+    if (raw_hard_.upper && cx > raw_hard_.upper[i] + s_.hard_tol * (1.0 + std::abs(raw_hard_.upper[i]))) return false;
+  }
+  return true;
+}
+
 double HierarchySolver::hard_violation(const Eigen::Ref<const VectorXd>& x) const {
   const Index n = n_;
   double v = 0.0;
@@ -595,6 +610,13 @@ double HierarchySolver::hard_violation(const Eigen::Ref<const VectorXd>& x) cons
 
 void HierarchySolver::solve(Index n, const LevelView& hard, const std::vector<LevelView>& levels, Result& out) {
   solve_levels(n, hard, levels, out);
+  if (out.code == kOk && !hard_rows_hold(out.x)) {
+    // A warm start must not cost a hard row: if the warm-started solve left one beyond hard_tol,
+    // solve again from no working sets (deterministic: the same inputs and state take the same path)
+    reset();
+    solve_levels(n, hard, levels, out);
+    out.cold_retry = true;
+  }
   // finite input gives finite x (the Python side refuses anything else); the guard below
   // keeps a numerical breakdown from ever reaching the caller as NaN
   const bool partial_bad = out.code == kLevelFailed && !out.partial.allFinite();
@@ -612,6 +634,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   load(n, hard, levels);
   const int p = static_cast<int>(levels.size());
   out.code = kOk;
+  out.cold_retry = false;
   out.failed_level = 0;
   out.iterations = 0;
   out.qp_levels = 0;

@@ -80,6 +80,7 @@ struct Result {
   int qp_levels = 0;        // levels (and the final step) that needed the active set
   bool least_squares = false;  // true: nothing needed the active set (qp_levels == 0)
   bool minimum_norm = true;
+  bool cold_retry = false;  // the warm-started solve broke a hard row beyond hard_tol: solved again cold
   std::string message;
 };
 
@@ -207,6 +208,7 @@ class HierarchySolver {
   void residual(Index nk, Index nvar, const Eigen::Ref<const VectorXd>& w, Eigen::Ref<VectorXd> r);
   double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
   double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
+  bool hard_rows_hold(const Eigen::Ref<const VectorXd>& x) const;  // each within hard_tol·(1 + |bound|)
 
   Settings s_;
   Index n_ = 0, cap_levels_ = 0, cap_n_ = -1, cap_rows_ = -1, cap_eq_ = -1, cap_lvl_in_ = -1, cap_lvl_eq_ = -1, cap_hard_eq_ = -1;

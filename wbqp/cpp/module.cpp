@@ -137,6 +137,7 @@ struct Solver {
     info["path"] = result.least_squares ? "least-squares" : "active-set";
     info["costs"] = to_numpy(result.costs);
     info["hard_violation"] = result.hard_violation;
+    info["cold_retry"] = result.cold_retry;
     info["checked"] = true;
     return nb::make_tuple(result.code, to_numpy(result.x), info, result.failed_level, partial, result.message);
   }
@@ -179,6 +180,7 @@ nb::dict core_info(const wbqp::Core& core) {
   info["path"] = r.least_squares ? "least-squares" : "active-set";
   info["costs"] = to_numpy(r.costs);
   info["hard_violation"] = r.hard_violation;
+  info["cold_retry"] = r.cold_retry;
   info["failed_level"] = r.failed_level;
   info["message"] = r.message;
   return info;
