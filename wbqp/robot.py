@@ -449,14 +449,11 @@ def load_robot(name_or_path: str | Path, floating: bool = True) -> RobotModel:
         raise InvalidInput(f"a robot is a name or a path, got {type(name_or_path).__name__}")
     text = str(name_or_path)
     path = Path(text)
-    try:
-        is_dir = path.is_dir()
-    except (OSError, ValueError):  # a name no file system has: too long, or with a NUL byte
-        is_dir = False
     if "\0" in text or len(text) > 4096 or any(len(part) > 255 for part in path.parts):
         raise RobotNotFound(text, _paths.available_robots() or ["<none found>"], context="the robot descriptions "
                             "(not a usable file name either)")
     try:
+        is_dir = path.is_dir()
         if path.suffix in (".yaml", ".yml") or is_dir:
             f = path / "robot.yaml" if is_dir else path
             return _from_description(load_description(f), floating)

@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .errors import InvalidInput, JointNotFound
+from .errors import InvalidInput, JointNotFound, _cut
 
 _REGISTRY: dict[str, type[Term]] = {}
 
@@ -65,8 +65,7 @@ def is_scalar(value) -> bool:
 
 def echo(value, limit: int = 120) -> str:
     """``repr(value)`` cut to about ``limit`` characters, for an error message."""
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 5] + " ...)"
+    return _cut(repr(value), limit)
 
 
 def finite_float(value, key: str, *, low: float | None = None, high: float | None = None) -> float:
