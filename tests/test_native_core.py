@@ -184,6 +184,25 @@ def test_a_skipped_row_is_not_broken_by_the_working_sets_correction():
     assert np.max(hard.violation(sol.x) / (1.0 + np.abs(np.where(hard.C @ sol.x > 0, hard.upper, hard.lower)))) <= 1e-10
 
 
+def test_a_warm_started_sequence_keeps_every_hard_row_without_a_cold_retry():
+    """306 ticks of the balance stack as issue 13's recovery test ran them (a joint coming back inside
+    its limits), solved warm in order. At the last, a hard row that had crept 1.4e-9 past its
+    bound joined the last level's working set at alpha 0; its correction through a pivot of
+    6.8e-5 broke a skipped row, which joined in turn, up to a wrist velocity bound broken by
+    4.8e-3. The step retaken after a skipped row breaks now corrects no row of the working set."""
+    d = np.load(REPO / "tests" / "data" / "hqp_creep_sequence.npz")
+    solver, worst = hqp.Solver("native"), 0.0
+    for t in range(int(d["ticks"])):
+        levels = [hqp.Level(A=d[f"t{t}_L{i}_A"], b=d[f"t{t}_L{i}_b"], weights=d[f"t{t}_L{i}_weights"])
+                  for i in range(int(d["p"]))]
+        hard = hqp.Level(C=d[f"t{t}_hard_C"], lower=d[f"t{t}_hard_lower"], upper=d[f"t{t}_hard_upper"])
+        sol = solver.solve(levels, hard)
+        assert sol.status == ["optimal"] * len(levels) and not sol.info["cold_retry"], t
+        bound = np.where(hard.C @ sol.x > 0, hard.upper, hard.lower)
+        worst = max(worst, float(np.max(hard.violation(sol.x) / (1.0 + np.abs(bound)))))
+    assert worst <= 1e-9  # the solver's hard_tol, relative
+
+
 @pytest.mark.parametrize("backend", ["native", "nullspace"])
 def test_minimum_norm_step_when_no_level_froze_a_coordinate(backend):
     """Level 1 (x ≥ 0) holds at the point phase 1 finds for the hard row x ≥ 1 and freezes

@@ -1243,11 +1243,15 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
         // row by βᵀ(t_W − G_W w) (g = G_Wᵀβ). That is not round-off when a row joined W off its
         // bound within tolerance (set_work, a block at alpha 0) and W is ill-conditioned: a
         // correction of 2.8e-11 through |R_jj| down to 6.5e-5 broke a skipped velocity bound by
-        // 4.7e-5 (tests/data/hqp_skipped_row.npz). Then the step leaves the rows of W that are
-        // within tolerance of their bounds where they are, as set_work accepts them.
+        // 4.7e-5 (tests/data/hqp_skipped_row.npz). Nor when a row joined W beyond its bound, at
+        // alpha 0: a skipped row's creep had left it 1.4e-9 past 8.8 (tolerance 9.8e-10), and its
+        // correction through |R_jj| 6.8e-5 broke a skipped row by 8.9e-6, which joined W in turn
+        // and broke the next, up to 4.8e-3 (tests/data/hqp_creep_sequence.npz, its last solve). Then the step corrects no row
+        // of W: p in W's nullspace moves a skipped row only by its part outside W's span, and a
+        // row of W off its bound stays off by what it was rather than push its span's rows out.
         eqp_step(nvar, nk, true);
         pn = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
-        TRACE("  a skipped row broken: step without W's corrections within tolerance, |p| %.3e\n", pn);
+        TRACE("  a skipped row broken: step without W's corrections, |p| %.3e\n", pn);
         if (pn > 1e-10 * (1.0 + wn)) {
           ratio_test(pn, alpha, block, block_side);
         } else {
@@ -1403,20 +1407,17 @@ void HierarchySolver::residual(Index nk, Index nvar, const Eigen::Ref<const Vect
 
 // The step p from w to the minimiser of ‖K w − d‖ on {G_W w = t_W} (minimum-norm), with the
 // working set's updated factorisation G_Wᵀ = Q [R; 0]: the correction that puts W's rows on
-// their targets, then the least-squares step on the nullspace Q[:, |W|:]. tolerant: the rows of
-// W within feas_tol·(1 + |bound|) of their bounds (as set_work accepts them) are not moved.
-void HierarchySolver::eqp_step(Index nvar, Index nk, bool tolerant) {
+// their targets, then the least-squares step on the nullspace Q[:, |W|:]. nullspace_only: no
+// correction, the step lies in W's nullspace and leaves W's rows (and the rows in their span)
+// where they are (see level_qp, skip_broken).
+void HierarchySolver::eqp_step(Index nvar, Index nk, bool nullspace_only) {
   const Index nw = wqr_.size, nf = nvar - nw;
   p_.head(nvar).setZero();
-  if (nw) {  // Rᵀ u = t − G_W w, corr = Q[:, :|W|] u
+  if (nw && !nullspace_only) {  // Rᵀ u = t − G_W w, corr = Q[:, :|W|] u
     for (Index j = 0; j < nw; ++j) {
       const Active& a = work_[j];
       const double t = a.side > 0 ? hiq_[a.row] : loq_[a.row];
       target_[j] = t - Gq_.row(a.row).head(nvar).dot(w_.head(nvar));
-      if (tolerant) {
-        const Row& row = rows_[cand_[a.row]];
-        if (std::abs(target_[j]) <= s_.feas_tol * (1.0 + std::abs(a.side > 0 ? row.hi : row.lo))) target_[j] = 0.0;
-      }
     }
     wqr_.R.topLeftCorner(nw, nw).triangularView<Eigen::Upper>().transpose().solveInPlace(target_.head(nw));
     p_.head(nvar).noalias() = wqr_.Q.topLeftCorner(nvar, nw) * target_.head(nw);

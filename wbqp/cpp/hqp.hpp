@@ -203,7 +203,7 @@ class HierarchySolver {
   // step) in (y, s); its solution in w_. Returns false when the iterations do not converge.
   // m_factored: ls_.qr2 holds a pivoted QR of the level's M of full column rank.
   bool level_qp(int level, Index me, double lam, Index k_rank, bool m_factored, Result& out);
-  void eqp_step(Index nvar, Index nk, bool tolerant = false);  // tolerant: see hqp.cpp
+  void eqp_step(Index nvar, Index nk, bool nullspace_only = false);  // nullspace_only: see hqp.cpp
   bool graded_pays(Index me);
   void residual(Index nk, Index nvar, const Eigen::Ref<const VectorXd>& w, Eigen::Ref<VectorXd> r);
   double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
