@@ -29,7 +29,7 @@ import numpy as np
 from .. import native
 from ..errors import InvalidInput
 from ..tasks.wheel_footprint import wheel_specs
-from ..terms import finite_float, register
+from ..terms import MAX_POSITION, finite_float, register
 from .base import Constraint
 
 @register
@@ -41,7 +41,7 @@ class CoMSupportPolygon(Constraint):
     def __init__(self, robot, name: str | None = "support_polygon", *, wheels: Sequence[str] | None = None,
                  margin: float = 0.05, gain: float = 20.0, active: bool = True):
         super().__init__(robot, name, gain=gain, active=active)
-        self.margin = finite_float(margin, "margin", low=0.0)
+        self.margin = finite_float(margin, "margin", low=0.0, high=MAX_POSITION)
         self.set_wheels(wheels)
 
     def set_wheels(self, wheels: Sequence[str] | None) -> None:
@@ -63,7 +63,7 @@ class CoMSupportPolygon(Constraint):
 
     @margin.setter
     def margin(self, value: float) -> None:
-        self._margin = finite_float(value, "margin", low=0.0)
+        self._margin = finite_float(value, "margin", low=0.0, high=MAX_POSITION)
         if self._native is not None:
             self._native.set_margin(self._margin)
 

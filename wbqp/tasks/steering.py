@@ -61,6 +61,10 @@ from .wheel_footprint import wheel_specs
 #: The steepest ground a Steering task takes [rad]: its normal within 60° of the world z axis (the
 #: wheels' headings are measured in the ground plane, which must not contain the base's x axis).
 MAX_TILT = np.pi / 3
+#: The accepted range of each parameter: rate_limit [rad/s], dead_zone [m/s], regulation_gain [1/s],
+#: limit_margin [rad] (finite bounds, so that no row overflows).
+_RANGES = {"rate_limit": (1e-6, MAX_VELOCITY), "dead_zone": (0.0, MAX_VELOCITY), "regulation_gain": (0.0, 1e6),
+           "limit_margin": (0.0, MAX_POSITION)}
 
 
 @register
@@ -94,11 +98,10 @@ class Steering(Task):
                 raise key_error(key, f"{name}: {key} is the name of a task in the stack, got {value!r}")
         self.twist_from, self.footprint_from = twist_from, footprint_from
         self.normal = kin.unit_normal(normal, max_tilt=MAX_TILT)
-        self._params = {"rate_limit": finite_float(rate_limit, "rate_limit", low=1e-6),
-                        "dead_zone": finite_float(dead_zone, "dead_zone", low=0.0),
-                        "regulation_gain": finite_float(regulation_gain, "regulation_gain", low=0.0),
-                        "limit_margin": finite_float(limit_margin, "limit_margin", low=0.0),
-                        "feedback": bool(feedback)}
+        self._params = {key: finite_float(value, key, low=_RANGES[key][0], high=_RANGES[key][1]) for key, value in
+                        (("rate_limit", rate_limit), ("dead_zone", dead_zone), ("regulation_gain", regulation_gain),
+                         ("limit_margin", limit_margin))}
+        self._params["feedback"] = bool(feedback)
         core = native.module()
         specs = []
         for w in self.wheels:
@@ -128,7 +131,7 @@ class Steering(Task):
 
         def set_(self, value):
             self._params[key] = bool(value) if key == "feedback" else finite_float(
-                value, key, low=1e-6 if key == "rate_limit" else 0.0)
+                value, key, low=_RANGES[key][0], high=_RANGES[key][1])
             self._push_params()
 
         return property(get, set_, doc=f"{key} [{unit}] (online)")
