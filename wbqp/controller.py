@@ -39,7 +39,7 @@ from . import native
 from .errors import InvalidInput
 from .hqp import InfeasibleHardConstraints, Level, NoSolutionFound, Solver
 from .hqp.backends.native import NativeBackend
-from .stack import DEFAULT_DT, Stack, refuse_bad_rows
+from .stack import DEFAULT_DT, Stack, gain_error, refuse_bad_rows
 from .terms import finite_float
 
 log = logging.getLogger(__name__)
@@ -224,8 +224,7 @@ class IKController:
         if code == codes["TERM_FAILED"]:
             raise InvalidInput(term._failure_message(term._native.failure))
         if code == codes["BAD_GAIN"]:
-            raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {self.dt:g} s gives gain·dt "
-                               f"= {term.max_gain * self.dt:.3g} > 1, which overshoots; lower the gain or dt")
+            raise gain_error(term, self.dt)
         refuse_bad_rows(term, *term._last_rows())
         raise InvalidInput(f"{term.name}: its rows were refused this tick")  # pragma: no cover
 

@@ -33,6 +33,17 @@ DEFAULT_DT = 0.001
 MAX_LEVEL_ROWS = 1000
 
 
+def overshoots(term: Term, dt: float) -> bool:
+    """Whether ``term``'s gain·dt exceeds 1 [gain 1/s, dt s]: its correction would overshoot in one step."""
+    return term.max_gain * dt > 1.0 + 1e-12  # as the compiled tick's check (core.cpp)
+
+
+def gain_error(term: Term, dt: float) -> InvalidInput:
+    """The error for a term whose gain overshoots at ``dt`` [s] (:func:`overshoots`), key ``gain``."""
+    return key_error("gain", f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
+                     f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
+
+
 def _rows(M) -> int:
     return 0 if M is None else M.shape[0]
 
@@ -142,7 +153,7 @@ class Stack:
         self._levels[level - 1].append(term)
         try:
             self.set_weight(term.name, weight)
-            self._check_rows(self._levels[level - 1], f"level {level}")
+            self._check_rows(self._levels[level - 1], f"level {level}", "levels")
         except InvalidInput:
             self.remove(term.name)
             raise
@@ -153,19 +164,19 @@ class Stack:
         self._register(term)
         self._hard.append(term)
         try:
-            self._check_rows(self._hard, "the hard constraints")
+            self._check_rows(self._hard, "the hard constraints", "constraints")
         except InvalidInput:
             self.remove(term.name)
             raise
         return term
 
     @staticmethod
-    def _check_rows(terms: list[Term], where: str) -> None:
+    def _check_rows(terms: list[Term], where: str, key: str) -> None:
         """At most MAX_LEVEL_ROWS rows in one level (or in the hard constraints): the solver's workspace
-        grows with the square of a level's rows."""
+        grows with the square of a level's rows. The error names ``key`` (a stack file's)."""
         rows = sum(t.n_rows or 0 for t in terms)
         if rows > MAX_LEVEL_ROWS:
-            raise key_error("levels", f"{where} would have {rows} rows with {terms[-1].name!r}; a level (or the "
+            raise key_error(key, f"{where} would have {rows} rows with {terms[-1].name!r}; a level (or the "
                             f"hard constraints) has at most {MAX_LEVEL_ROWS}")
 
     def remove(self, name: str) -> Term:
@@ -300,9 +311,8 @@ class Stack:
         """
         active = [term for term in self._terms.values() if term.active]
         for term in active:
-            if term.max_gain * dt > 1.0 + 1e-12:
-                raise InvalidInput(f"{term.name}: gain {term.max_gain:g} 1/s with dt {dt:g} s gives gain·dt "
-                                   f"= {term.max_gain * dt:.3g} > 1, which overshoots; lower the gain or dt")
+            if overshoots(term, dt):
+                raise gain_error(term, dt)
         for term in sorted(active, key=lambda term: term._late):  # the terms reading others' state last
             term.compute(dt, t)
         groups = [[term for term in lvl if term.active] for lvl in self._levels]

@@ -27,8 +27,8 @@ silently ignored (an unknown key, a defined but unused task, a task used twice a
 from __future__ import annotations
 
 import inspect
-from collections import Counter
 import re
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +36,7 @@ import yaml
 
 from . import _paths
 from .errors import StackFileError, WbqpError, _closest_first, _cut, name_list
-from .stack import DEFAULT_DT, Stack
+from .stack import DEFAULT_DT, Stack, overshoots
 from .terms import echo, registered
 
 _TOP_KEYS = ("robot", "dt", "backend", "levels", "damping", "constraints", "tasks", "description", "format")
@@ -256,7 +256,7 @@ def load_stack(path, robot=None) -> Stack:
                 raise StackFileError(path, str(exc), task=n, key=getattr(exc, "key", None)) from None
     period = float(dt) if dt is not None else DEFAULT_DT
     for n in used:  # the controller refuses gain·dt > 1 (it overshoots): say so here, naming the file
-        if terms[n].max_gain * period > 1.0 + 1e-12:
+        if overshoots(terms[n], period):
             raise StackFileError(path, f"gain {terms[n].max_gain:g} 1/s with dt {period:g} s"
                                  f"{'' if dt is not None else ' (the default)'} gives gain·dt > 1, which overshoots",
                                  task=n, key="gain")
@@ -266,7 +266,7 @@ def load_stack(path, robot=None) -> Stack:
         try:
             stack.add_constraint(terms[n])
         except WbqpError as exc:
-            raise StackFileError(path, str(exc), task=n, key="constraints" if getattr(exc, "key", None) else None) from None
+            raise StackFileError(path, str(exc), task=n, key=getattr(exc, "key", None)) from None
     damping = data.get("damping")
     if damping is not None and not isinstance(damping, dict):
         raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "

@@ -87,7 +87,7 @@ def finite_array(value, key: str, shapes: tuple[tuple[int, ...], ...] | None = N
     """``value`` as a finite float array of one of ``shapes`` (any 1-D if None), every entry within
     ±``bound`` [``unit``] if given (:data:`MAX_POSITION`, :data:`MAX_VELOCITY`); errors name ``owner`` and ``key``."""
     where = f"{owner}: " if owner else ""
-    if isinstance(value, (str, bytes, dict)) or isinstance(value, bool):
+    if isinstance(value, (str, bytes, dict, bool)):
         raise key_error(key, f"{where}{key} must be numbers, got {echo(value)}")
     try:
         arr = np.array(value, dtype=float)

@@ -19,17 +19,7 @@
 #include <string>
 
 #include "core.hpp"
-
-static bool g_counting = false;
-static long g_allocations = 0;
-
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "counting_new.hpp"
 
 using namespace wbqp;
 
