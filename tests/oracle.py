@@ -221,7 +221,9 @@ class Oracle:
 
     def support_polygon(self, term):
         robot, st = self.robot, self._st(term)
-        pts = np.array([robot.data.oMf[robot.frame_id(w.wheel)].translation[:2] for w in term.wheels])
+        frames, offsets = term._point_set()  # wheel centres (offset 0) and contact points offset in their frames
+        pts = np.array([(robot.data.oMf[f].translation + robot.data.oMf[f].rotation @ o)[:2]
+                        for f, o in zip(frames, offsets)])
         order = st.get("order")
         if order is not None:
             V = pts[order]
@@ -240,7 +242,10 @@ class Oracle:
         c = robot.com()[:2]
         g = np.einsum("ij,ij->i", nrm, c - a)
         Jc = robot.com_jacobian()[:2]
-        Jw = [pin.getFrameJacobian(robot.model, robot.data, robot.frame_id(w.wheel), LWA)[:2] for w in term.wheels]
+        Jw = []
+        for f, o in zip(frames, offsets):
+            J = pin.getFrameJacobian(robot.model, robot.data, f, LWA)
+            Jw.append((J[:3] - pin.skew(robot.data.oMf[f].rotation @ o) @ J[3:])[:2])
         C = np.empty((len(order), robot.nv))
         for e, (i, j) in enumerate(zip(order, np.roll(order, -1))):
             r = c - pts[i]

@@ -490,3 +490,141 @@ def test_pinv_and_weighted_honour_the_level_damping():
     x = hqp.solve([hqp.Level(A=[[1.0, 0, 0]], b=[1.0], damping=0.1), hqp.Level(A=[[0, 1.0, 0]], b=[1.0])],
                   backend="weighted").x
     np.testing.assert_allclose(x[:2], [1 / 1.01, 1.0], atol=1e-6)  # the level below is not damped
+
+
+# ------------------------------------------ the singular-value filter (docs/hqp.md, "Damped levels")
+from wbqp.hqp import linalg  # noqa: E402
+
+FILTER = {"singular_threshold": 0.05, "singular_damping": 0.2}
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_smallest_singular_value_is_an_upper_bound_and_close_when_separated(seed):
+    import scipy.linalg
+
+    rng = np.random.default_rng(seed)
+    for _ in range(300):
+        k = int(rng.integers(1, 25))
+        A = rng.normal(size=(k + int(rng.integers(0, 4)), k)) * np.logspace(0, -rng.uniform(0, 6), k)
+        R = scipy.linalg.qr(A, pivoting=True, mode="r")[0][:k, :k]
+        s = np.linalg.svd(R, compute_uv=False)
+        est = linalg.smallest_singular_value(R)
+        assert est >= s[-1] * (1 - 1e-12)
+        if k > 1 and s[-1] < 0.2 * s[-2]:  # σ_min well below the next one, as near a singularity
+            assert est <= s[-1] * (1 + 1e-4)
+    assert linalg.smallest_singular_value(np.zeros((0, 0))) == np.inf
+    assert linalg.smallest_singular_value(np.array([[1.0, 1.0], [0.0, 0.0]])) == 0.0
+
+
+def _near_singular(rng, gap, scale=1.0):
+    """A (3, 6) level whose last row is its first one moved by ``gap``, and b = scale × a unit vector."""
+    A = rng.normal(size=(3, 6))
+    A[2] = A[0] + gap * rng.normal(size=6)
+    b = rng.normal(size=3)
+    return A, scale * b / np.linalg.norm(b)
+
+
+def test_the_native_estimate_is_the_python_one():
+    rng = np.random.default_rng(21)
+    for gap in (1e-4, 1e-2, 1.0):
+        A, b = _near_singular(rng, gap)
+        sol = hqp.solve([hqp.Level(A=A, b=b, **FILTER)])
+        R = linalg._geqp3(np.ascontiguousarray(A.T))[0][:3, :3]
+        ratio = linalg.smallest_singular_value(np.triu(R)) / linalg.row_scale(A)
+        np.testing.assert_allclose(sol.info["conditioning"][0], ratio, rtol=1e-10)
+
+
+@pytest.mark.parametrize("backend", ["native", "nullspace", "cascade-proxqp"])
+def test_the_filter_leaves_a_well_conditioned_level_exact(backend):
+    rng = np.random.default_rng(4)
+    A1, b1 = rng.normal(size=(3, 7)), rng.normal(size=3)
+    A2, b2 = rng.normal(size=(2, 7)), 50.0 * rng.normal(size=2)  # far: a long step, but well conditioned
+    hard = hqp.Level(C=np.eye(7), lower=-np.ones(7), upper=np.ones(7), name="bounds")
+    plain = [hqp.Level(A=A1, b=b1), hqp.Level(A=A2, b=b2), hqp.Level(A=np.eye(7), b=np.zeros(7))]
+    filtered = [hqp.Level(A=lvl.A, b=lvl.b, **FILTER) for lvl in plain]
+    x, y = hqp.solve(plain, hard, backend=backend), hqp.solve(filtered, hard, backend=backend)
+    if backend == "native":
+        np.testing.assert_array_equal(x.x, y.x)
+        assert not y.info["damping"].any()
+    np.testing.assert_allclose(x.x, y.x, atol=1e-12)
+
+
+@pytest.mark.parametrize("backend", ["native", "nullspace", "cascade-proxqp"])
+def test_the_filter_damps_a_near_singular_level_by_its_formula(backend):
+    """λ_f = λ_max·s·√(1 − (σ̂/(ε s))²)·√(1 − (Δ₀/|z_w|)²), and the level is then damped least squares."""
+    rng = np.random.default_rng(8)
+    A, b = _near_singular(rng, 1e-3)
+    s = linalg.row_scale(A)
+    _, sv, Vt = np.linalg.svd(A, full_matrices=False)
+    z_weak = abs(Vt[-1] @ np.linalg.pinv(A) @ b)  # the exact step along the weak direction
+    assert z_weak > 50 and sv[-1] < 1e-3 * s
+    for min_step in (0.0, 10.0):
+        sol = hqp.solve([hqp.Level(A=A, b=b, singular_step=min_step, **FILTER)], backend=backend)
+        gate = 1.0 if min_step == 0 else np.sqrt(1 - (min_step / z_weak) ** 2)
+        lam = 0.2 * s * np.sqrt(1 - (sv[-1] / (0.05 * s)) ** 2) * gate
+        np.testing.assert_allclose(sol.x, _damped_reference(A, b, lam), rtol=1e-6, atol=1e-9)
+        if backend == "native":
+            np.testing.assert_allclose(sol.info["damping"][0], lam, rtol=1e-6)
+            np.testing.assert_allclose(sol.info["exact_step"][0], z_weak if min_step else np.nan, rtol=1e-6)
+
+
+@pytest.mark.parametrize("backend", ["native", "nullspace"])
+def test_the_filter_gate_leaves_a_short_step_exact(backend):
+    """Near singular, but asking little along its weak direction (a held contact): exact."""
+    rng = np.random.default_rng(8)
+    A, _ = _near_singular(rng, 1e-3)
+    b = A @ (0.01 * rng.normal(size=6))  # consistent and small: the exact step is short
+    sol = hqp.solve([hqp.Level(A=A, b=b, singular_step=1.0, **FILTER)], backend=backend)
+    np.testing.assert_allclose(sol.x, np.linalg.pinv(A) @ b, atol=1e-10)
+
+
+@pytest.mark.parametrize("backend", ["native", "nullspace"])
+def test_the_filter_damps_only_in_the_nullspace_of_the_levels_above(backend):
+    """A level near singular only in the coordinates level 1 leaves free (a conflict): level 1 keeps its
+    exact optimum, level 2 is damped."""
+    rng = np.random.default_rng(2)
+    A1, b1 = rng.normal(size=(2, 6)), rng.normal(size=2)
+    A2 = np.vstack([A1[0] + 1e-4 * rng.normal(size=6), rng.normal(size=(2, 6))])  # row 1 nearly level 1's
+    b2 = 3.0 * rng.normal(size=3)
+    levels = [hqp.Level(A=A1, b=b1, **FILTER), hqp.Level(A=A2, b=b2, **FILTER)]
+    sol = hqp.solve(levels, backend=backend)
+    exact = hqp.solve([hqp.Level(A=A1, b=b1), hqp.Level(A=A2, b=b2)], backend=backend)
+    assert abs(sol.costs[0] - exact.costs[0]) <= 1e-12
+    np.testing.assert_allclose(A1 @ sol.x, b1, atol=1e-10)
+    assert sol.costs[1] > exact.costs[1] + 1e-6  # damped
+    assert np.linalg.norm(sol.x) < 0.1 * np.linalg.norm(exact.x)  # instead of driving the conflict's direction
+
+
+def test_hard_rows_are_never_filtered():
+    rng = np.random.default_rng(3)
+    A, b = _near_singular(rng, 1e-3)
+    hard = hqp.Level(A=A, b=b, name="hard", **FILTER)
+    x = hqp.solve([hqp.Level(A=np.eye(6), b=np.zeros(6))], hard).x
+    np.testing.assert_allclose(A @ x, b, atol=1e-9)
+
+
+@pytest.mark.parametrize("backend", ["pinv", "weighted", "daqp"])
+def test_backends_without_the_filter_solve_exactly_and_say_so_once(backend, caplog):
+    import logging
+
+    rng = np.random.default_rng(8)
+    A, b = _near_singular(rng, 1e-3)
+    solver = hqp.Solver(backend)
+    with caplog.at_level(logging.INFO, logger="wbqp.hqp.backends"):
+        for _ in range(3):
+            x = solver.solve([hqp.Level(A=A, b=b, **FILTER)]).x
+    told = [r for r in caplog.records if "singular-value filter" in r.getMessage()]
+    assert len(told) == 1 and "levels [1]" in told[0].getMessage()
+    exact = hqp.Solver(backend).solve([hqp.Level(A=A, b=b)]).x
+    np.testing.assert_allclose(x, exact, atol=1e-12)
+    from wbqp.hqp.backends import filters
+
+    assert not filters(backend) and filters("default") and filters("nullspace") and filters("cascade-daqp")
+
+
+@pytest.mark.parametrize("kwargs, message", [({"singular_threshold": -0.1}, "singular_threshold"),
+                                             ({"singular_damping": float("inf")}, "singular_damping"),
+                                             ({"singular_step": "long"}, "singular_step")])
+def test_bad_filter_parameters_are_refused(kwargs, message):
+    with pytest.raises(InvalidInput, match=message):
+        hqp.Level(A=np.eye(2), b=np.ones(2), **kwargs)

@@ -163,7 +163,15 @@ STACK_FILES = sorted(wbqp._paths.available_stacks())
 
 def test_every_shipped_stack_file_is_run_below():
     assert STACK_FILES == ["bench_reference", "bench_reference_conflict", "centauro_balance", "centauro_pelvis",
-                           "centauro_wheeled"]
+                           "centauro_wheeled", "panda_reach", "solo12_balance", "talos_balance"]
+
+
+@pytest.mark.parametrize("stack_file", ["panda_reach", "solo12_balance", "talos_balance"])
+def test_the_urdf_robots_compiled_tick_equals_the_oracle(stack_file):
+    """The stacks of the URDF robots (PointContact, SurfaceContact, the polygon of their points) on their own robots."""
+    robot = wbqp.load_stack(stack_file).robot
+    worst, _ = _run(robot, stack_file, 1000)
+    assert worst < TOL, f"{stack_file}: max |q̇ − q̇_oracle| = {worst:.3g}"
 
 
 @pytest.mark.parametrize("stack_file", ["bench_reference", "bench_reference_conflict", "centauro_balance",

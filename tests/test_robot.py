@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -287,3 +289,310 @@ def test_positions_beyond_the_bound_are_refused_by_joint(robot):
         robot.update(q)
     with pytest.raises(wbqp.InvalidInput, match="root_joint"):
         wbqp.IKController(robot, wbqp.load_stack("centauro_balance", robot)).step(q)
+
+
+# ---------------------------------------------------------------------- any URDF robot (example-robot-data)
+ERD = "package://example-robot-data/robots/"
+TALOS = ERD + "talos_data/robots/talos_reduced.urdf"
+TALOS_SRDF = ERD + "talos_data/srdf/talos.srdf"
+PANDA = ERD + "panda_description/urdf/panda.urdf"
+PANDA_SRDF = ERD + "panda_description/srdf/panda.srdf"
+FINGERS = ["panda_finger_joint1", "panda_finger_joint2"]
+
+
+@pytest.fixture(scope="module")
+def talos() -> wbqp.RobotModel:
+    return wbqp.load_robot(TALOS, srdf=TALOS_SRDF, home="half_sitting")
+
+
+def _srdf_values(srdf: str, state: str) -> dict[str, list[float]]:
+    """The joint values of ``state`` as the SRDF writes them (read here with ElementTree)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(wbqp._paths.resolve_package_uri(srdf)).getroot()
+    return {j.get("name"): [float(x) for x in j.get("value").split()]
+            for g in root.iter("group_state") if g.get("name") == state for j in g.iter("joint")}
+
+
+def test_talos_home_is_the_srdf_half_sitting(talos):
+    q = talos.home()
+    assert talos.srdf == wbqp._paths.resolve_package_uri(TALOS_SRDF)
+    assert talos.source == wbqp._paths.resolve_package_uri(TALOS)
+    assert list(talos.named_states) == ["half_sitting"]
+    np.testing.assert_array_equal(q, talos.named_state("half_sitting"))
+    assert not np.allclose(q, talos.neutral())
+    values = _srdf_values(TALOS_SRDF, "half_sitting")
+    assert len(values) == 31 and values["root_joint"] == [0.0, 0.0, 1.01927, 0.0, 0.0, 0.0, 1.0]
+    for joint, value in values.items():
+        np.testing.assert_array_equal(q[talos.q_index(joint)], value, err_msg=joint)
+    # the same configuration as pinocchio's own SRDF reader
+    model = pin.buildModelFromUrdf(str(talos.source), pin.JointModelFreeFlyer())
+    pin.loadReferenceConfigurations(model, str(talos.srdf), False)
+    np.testing.assert_array_equal(q, model.referenceConfigurations["half_sitting"])
+    # the SRDF's base pose makes it a standing pose: both soles on z = 0 (within the SRDF's 6 digits)
+    for sole in ("left_sole_link", "right_sole_link"):
+        assert abs(talos.frame_position(sole, q)[2]) < 1e-5
+
+
+def test_talos_keeps_the_srdf_disabled_collision_pairs(talos):
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(talos.srdf).getroot()
+    pairs = [(e.get("link1"), e.get("link2")) for e in root.iter("disable_collisions")]
+    assert len(pairs) == 459 and talos.disabled_collision_pairs == pairs
+    assert talos.disabled_collision_pairs[0] == ("arm_left_1_link", "arm_left_2_link")
+
+
+def test_ground_puts_the_lowest_link_origin_on_z0():
+    neutral = wbqp.load_robot(TALOS)
+    np.testing.assert_array_equal(neutral.home(), neutral.neutral())  # the base at the origin by default
+    assert neutral.frame_position("left_sole_link", neutral.home())[2] == pytest.approx(-1.08305, abs=1e-5)
+    grounded = wbqp.load_robot(TALOS, ground=True)
+    q = grounded.home()
+    np.testing.assert_array_equal(np.delete(q, 2), np.delete(neutral.home(), 2))  # only the base height moves
+    links = [f.name for f in grounded.model.frames if f.type == pin.FrameType.BODY]
+    heights = [grounded.frame_position(n, q)[2] for n in links]
+    assert min(heights) == pytest.approx(0.0, abs=1e-12)
+    assert grounded.frame_position("right_sole_link", q)[2] == pytest.approx(0.0, abs=1e-12)
+    # ground named frames: the lowest of those
+    by_hand = wbqp.load_robot(TALOS, ground=["arm_left_7_link"])
+    assert by_hand.frame_position("arm_left_7_link", by_hand.home())[2] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_ground_after_an_srdf_state_and_a_mapping_home():
+    q = wbqp.load_robot(TALOS, srdf=TALOS_SRDF, home="half_sitting", ground=True).home()
+    assert q[2] == pytest.approx(1.01927, abs=1e-5)
+    r = wbqp.load_robot(TALOS, home={"leg_left_4_joint": 0.5, "root_joint": [1, 2, 3, 0, 0, 0, 1]})
+    q = r.home()
+    assert q[r.q_index("leg_left_4_joint")][0] == 0.5 and list(q[:3]) == [1, 2, 3]
+    full = r.neutral()
+    full[r.q_index("torso_2_joint")] = 0.1
+    np.testing.assert_array_equal(wbqp.load_robot(TALOS, home=full).home(), full)
+
+
+def test_panda_fingers_locked():
+    full = wbqp.load_robot(PANDA, floating=False, srdf=PANDA_SRDF, home="default")
+    arm = wbqp.load_robot(PANDA, floating=False, srdf=PANDA_SRDF, home="default", locked_joints=FINGERS)
+    assert (full.nq, arm.nq, arm.nv) == (9, 7, 7)
+    assert arm.joint_names == [f"panda_joint{i}" for i in range(1, 8)]
+    np.testing.assert_array_equal(arm.home(), full.home()[:7])
+    np.testing.assert_array_equal(arm.named_state("default"), full.named_state("default")[:7])
+    assert list(arm.locked_joints) == FINGERS and arm.locked_joints["panda_finger_joint1"] == [0.001]
+    # the hand stays where the full model puts it with the fingers at their home values
+    np.testing.assert_allclose(arm.frame_position("panda_hand", arm.home()), full.frame_position("panda_hand", full.home()),
+                               atol=1e-12)
+    assert arm.total_mass == pytest.approx(full.total_mass, rel=1e-12)
+    at = wbqp.load_robot(PANDA, floating=False, locked_joints={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.03})
+    assert at.nq == 7 and at.locked_joints == {"panda_finger_joint1": [0.02], "panda_finger_joint2": [0.03]}
+
+
+def test_solo12_standing_from_its_srdf():
+    solo = wbqp.load_robot(ERD + "solo_description/robots/solo12.urdf", srdf=ERD + "solo_description/srdf/solo.srdf",
+                           home="straight_standing")
+    assert list(solo.named_states) == ["standing", "straight_standing"]
+    assert solo.home()[2] == pytest.approx(0.235) and (solo.nq, solo.nv) == (19, 18)
+
+
+@pytest.mark.parametrize("kwargs, error, fragments", [
+    ({"srdf": TALOS_SRDF, "home": "half_siting"}, wbqp.errors.StateNotFound,
+     ["unknown named state 'half_siting'", "talos.srdf", "valid named states (closest first): half_sitting"]),
+    ({"home": "half_sitting"}, InvalidInput, ["names an SRDF state, but no srdf was given"]),
+    ({"locked_joints": ["leg_left_7_joint"]}, JointNotFound,
+     ["unknown joint 'leg_left_7_joint' in robot 'talos' (locked_joints)", "closest first): leg_left_1_joint"]),
+    ({"locked_joints": ["root_joint"]}, InvalidInput, ["'root_joint' is the free-flyer, which cannot be locked"]),
+    ({"locked_joints": "torso_1_joint"}, InvalidInput, ["locked_joints must be a list of joint names or a mapping"]),
+    ({"locked_joints": {"torso_1_joint": "up"}}, InvalidInput, ["joint 'torso_1_joint'", "a number"]),
+    ({"home": {"leg_left_4_jont": 0.1}}, JointNotFound, ["unknown joint 'leg_left_4_jont'", "leg_left_4_joint"]),
+    ({"home": {"leg_left_4_joint": [1, 2]}}, InvalidInput, ["2 number(s) given", "takes a number"]),
+    ({"home": {"root_joint": [0, 0, 1, 0, 0, 0, 0]}}, InvalidInput, ["quaternion has norm 0"]),
+    ({"home": np.zeros(3)}, InvalidInput, ["home as a configuration is 39 real numbers"]),
+    ({"home": 3}, InvalidInput, ["home must be an SRDF state name, a mapping"]),
+    ({"ground": 1.5}, InvalidInput, ["ground must be True, False, a frame name"]),
+    ({"ground": "left_sole_lnk"}, FrameNotFound, ["unknown frame 'left_sole_lnk'", "closest first): left_sole_link"]),
+    ({"floating": "yes"}, InvalidInput, ["floating must be True or False"]),
+    ({"srdf": 3}, InvalidInput, ["srdf must be a path"]),
+    ({"srdf": "package://example-robot-data/robots/talos_data/srdf/nope.srdf"}, wbqp.DescriptionError,
+     ["package 'example-robot-data' is at", "but it has no 'robots/talos_data/srdf/nope.srdf'"]),
+])
+def test_bad_options_name_the_option_and_the_valid_names(kwargs, error, fragments):
+    with pytest.raises(error) as info:
+        wbqp.load_robot(TALOS, **kwargs)
+    for f in fragments:
+        assert f in str(info.value), (f, str(info.value))
+    assert len(str(info.value)) <= wbqp.errors.MESSAGE_LIMIT or error is wbqp.DescriptionError
+
+
+def test_a_fixed_base_cannot_be_grounded_and_a_robot_yaml_cannot_lock():
+    with pytest.raises(InvalidInput, match="ground moves the free-flyer; robot 'panda' has a fixed base"):
+        wbqp.load_robot(PANDA, floating=False, ground=True)
+    with pytest.raises(InvalidInput, match="locked_joints is for URDF robots"):
+        wbqp.load_robot("centauro", locked_joints=["j_arm1_1"])
+
+
+def test_a_robot_yaml_takes_a_home_mapping():
+    r = wbqp.load_robot("centauro", home={"j_arm1_1": 0.3})
+    q = r.home()
+    assert q[r.q_index("j_arm1_1")][0] == 0.3 and q[r.q_index("knee_pitch_1")][0] == pytest.approx(-1.55576)
+
+
+def test_unknown_package_lists_the_search_dirs(monkeypatch, tmp_path):
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path))
+    with pytest.raises(wbqp.DescriptionError) as info:
+        wbqp.load_robot("package://no_such_package/robot.urdf")
+    msg = str(info.value)
+    assert "unknown package 'no_such_package'; searched (in order): " + str(tmp_path) in msg
+    assert "cmeel.prefix/share" in msg and "ROS_PACKAGE_PATH" in msg
+
+
+def test_package_uris_resolve_against_ros_and_ament_paths(monkeypatch, tmp_path):
+    (tmp_path / "ros" / "my_robot" / "urdf").mkdir(parents=True)
+    (tmp_path / "ament" / "share" / "other").mkdir(parents=True)
+    (tmp_path / "ros" / "my_robot" / "urdf" / "r.urdf").write_text(ARM.replace('name="arm"', 'name="r"'))
+    monkeypatch.setenv("ROS_PACKAGE_PATH", f"{tmp_path / 'ros'}{__import__('os').pathsep}{tmp_path / 'none'}")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path / "ament"))
+    resolve = wbqp._paths.resolve_package_uri
+    assert resolve("package://my_robot/urdf/r.urdf") == tmp_path / "ros" / "my_robot" / "urdf" / "r.urdf"
+    assert resolve("package://other") == tmp_path / "ament" / "share" / "other"
+    (tmp_path / "mine" / "other").mkdir(parents=True)
+    assert resolve("package://other/a.urdf", [tmp_path / "mine"], must_exist=False) == tmp_path / "mine" / "other" / "a.urdf"
+    assert resolve("relative/file.urdf") == Path("relative/file.urdf")  # not a URI: unchanged
+    assert resolve("package://example-robot-data/robots/talos_data").is_dir()  # the cmeel prefix of pip packages
+    r = wbqp.load_robot("package://my_robot/urdf/r.urdf", floating=False)
+    assert r.name == "r" and r.source == tmp_path / "ros" / "my_robot" / "urdf" / "r.urdf"
+    with pytest.raises(wbqp.DescriptionError, match="a package URI is package://NAME/path"):
+        resolve("package:///abs")
+
+
+def test_files_that_are_not_a_urdf_say_what_to_do(tmp_path):
+    (tmp_path / "robot.urdf.xacro").write_text("<robot/>")
+    with pytest.raises(wbqp.DescriptionError, match=r"a xacro file: expand it to a URDF first "
+                       r"\(`xacro robot.urdf.xacro > robot.urdf`\), then load the .urdf"):
+        wbqp.load_robot(tmp_path / "robot.urdf.xacro")
+    (tmp_path / "scene.xml").write_text("<mujoco/>")
+    with pytest.raises(wbqp.DescriptionError, match="not a URDF: the root element is <mujoco>"):
+        wbqp.load_robot(tmp_path / "scene.xml")
+    (tmp_path / "r.srdf").write_text("<robot/>")
+    with pytest.raises(wbqp.DescriptionError, match="an SRDF is not a robot model"):
+        wbqp.load_robot(tmp_path / "r.srdf")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(wbqp.DescriptionError, match="empty: a folder is a robot folder with a robot.yaml.*centauro"):
+        wbqp.load_robot(tmp_path / "empty")
+    (tmp_path / "empty" / "arm.urdf").write_text("<robot name='a'><link name='b'/></robot>")
+    with pytest.raises(wbqp.DescriptionError, match="load one of its URDFs instead: arm.urdf"):
+        wbqp.load_robot(tmp_path / "empty")
+    with pytest.raises(wbqp.DescriptionError, match="no such file or folder; a robot is a name"):
+        wbqp.load_robot(tmp_path / "nothing" / "here")
+    (tmp_path / "robot").write_text(ARM)  # no suffix: still a URDF
+    assert wbqp.load_robot(tmp_path / "robot", floating=False).name == "arm"
+    (tmp_path / "still.urdf").write_text("<robot name='still'><link name='b'/></robot>")
+    with pytest.raises(wbqp.DescriptionError, match="no movable joint and the base is fixed"):
+        wbqp.load_robot(tmp_path / "still.urdf", floating=False)
+
+
+ARM = """<robot name="arm">
+  <link name="base"/><link name="l1"/><link name="l2"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="wheel" type="continuous"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/></joint>
+</robot>
+"""
+
+
+def _arm(tmp_path, srdf: str):
+    (tmp_path / "arm.urdf").write_text(ARM)
+    (tmp_path / "arm.srdf").write_text(srdf)
+    return tmp_path / "arm.urdf", tmp_path / "arm.srdf"
+
+
+def test_srdf_states_merge_by_name_and_take_angles_for_continuous_joints(tmp_path, caplog):
+    urdf, srdf = _arm(tmp_path, """<robot name="arm">
+  <group_state name="up" group="arm"><joint name="j1" value="0.5"/></group_state>
+  <group_state name="up" group="wheel"><joint name="wheel" value="0.25"/><joint name="j9" value="1"/></group_state>
+  <group_state name="cs" group="all"><joint name="wheel" value="0.6 0.8"/></group_state>
+  <group_state name="other" group="x"><joint name="gripper" value="1"/></group_state>
+  <disable_collisions link1="base" link2="l1" reason="Adjacent"/>
+</robot>""")
+    with caplog.at_level("WARNING", logger="wbqp.robot"):
+        r = wbqp.load_robot(urdf, floating=False, srdf=srdf, home="up")
+    np.testing.assert_allclose(r.home(), [0.5, np.cos(0.25), np.sin(0.25)])
+    np.testing.assert_allclose(r.named_state("cs"), [0.0, 0.6, 0.8])
+    assert list(r.named_states) == ["up", "cs"] and r.disabled_collision_pairs == [("base", "l1")]
+    text = caplog.text
+    assert "group_state 'up': 1 joint(s) not in robot 'arm', ignored (an SRDF for a bigger model?): j9" in text
+    assert "group_state 'other' (line 5) sets none of the joints of robot 'arm' (gripper)" in text
+    with pytest.raises(wbqp.DescriptionError, match=r"group_state 'other' \(line 5\) sets none of the joints"):
+        wbqp.load_robot(urdf, floating=False, srdf=srdf, home="other")
+
+
+@pytest.mark.parametrize("srdf, fragment", [
+    ("<robot><group_state name='s'><joint name='j1' value='a'/></group_state></robot>",
+     "line 1: group_state 's': joint 'j1': value 'a'"),
+    ("<robot>\n<group_state name='s'>\n<joint name='j1' value='1 2'/></group_state></robot>",
+     "line 3: group_state 's': joint 'j1': value '1 2': 2 number(s) given; joint 'j1' takes a number"),
+    ("<robot>\n<group_state name='s'>\n<joint name='wheel' value='1 1'/></group_state></robot>",
+     "line 3: group_state 's': joint 'wheel'", ),
+    ("<robot>\n<group_state>\n</group_state></robot>", "line 2: a <group_state> without a name"),
+    ("<robot>\n<group_state name='s'><joint name='j1'/></group_state></robot>", "line 2: a <joint> of group_state 's' needs"),
+    ("<robot>\n<disable_collisions link1='a'/></robot>", "line 2: a <disable_collisions> needs link1 and link2"),
+    ("<robot>\n<group_state name='s'>\n<joint name='j1' value='1'/>\n<joint name='j1' value='2'/></group_state></robot>",
+     "line 4: group_state 's': joint 'j1' is given '2' here and '1' at line 3"),
+    ("<robot>\n<group_state name='s'>\n</robot>", "not valid XML: mismatched tag: line 3, column 3"),
+    ("<mujoco/>", "line 1: not an SRDF: the root element is <mujoco>"),
+])
+def test_bad_srdf_names_the_file_and_line(tmp_path, srdf, fragment):
+    urdf, path = _arm(tmp_path, srdf)
+    with pytest.raises(wbqp.DescriptionError) as info:
+        wbqp.load_robot(urdf, floating=False, srdf=path)
+    assert str(info.value).startswith(f"{path}: ") and fragment in str(info.value), str(info.value)
+    with pytest.raises(wbqp.DescriptionError, match="SRDF file not found"):
+        wbqp.load_robot(urdf, floating=False, srdf=tmp_path / "missing.srdf")
+
+
+def test_a_floating_srdf_base_is_ignored_by_a_fixed_base_model(tmp_path, caplog):
+    urdf, srdf = _arm(tmp_path, "<robot><group_state name='s'><joint name='root_joint' value='0 0 1 0 0 0 1'/>"
+                      "<joint name='j1' value='0.1'/></group_state></robot>")
+    with caplog.at_level("WARNING", logger="wbqp.robot"):
+        fixed = wbqp.load_robot(urdf, floating=False, srdf=srdf, home="s")
+    assert caplog.text == "" and fixed.home()[0] == pytest.approx(0.1)
+    floating = wbqp.load_robot(urdf, srdf=srdf, home="s")
+    assert list(floating.home()[:3]) == [0, 0, 1]
+
+
+def test_a_misspelt_frame_suggests_the_closest_links_first(talos):
+    with pytest.raises(FrameNotFound) as info:
+        talos.frame_id("left_sole_lnk")
+    msg = str(info.value)
+    assert msg.startswith("unknown frame 'left_sole_lnk' in robot 'talos'; valid frames (closest first): "
+                          "left_sole_link, right_sole_link, ")
+    assert len(msg) <= wbqp.errors.MESSAGE_LIMIT and msg.endswith("more)")
+    # with no close match, the links come before the joint frames
+    shown = msg_names(talos, "qqqqqqqqqq")
+    bodies = {f.name for f in talos.model.frames if f.type == pin.FrameType.BODY}
+    assert shown and all(n in bodies for n in shown)
+    # among equally close names, the link first: leg_left_1_link and leg_left_1_joint are both 1 edit away
+    assert msg_names(talos, "leg_left_1_lin")[0] == "leg_left_1_link"
+
+
+def msg_names(robot, name: str) -> list[str]:
+    """The frame names an unknown frame's message lists."""
+    with pytest.raises(FrameNotFound) as info:
+        robot.frame_id(name)
+    listed = str(info.value).split("(closest first): ", 1)[1]
+    return [n.split(" (+")[0] for n in listed.split(", ")]
+
+
+def test_the_lookup_message_is_capped_with_long_names():
+    err = FrameNotFound("x" * 300, ["y" * 200 + str(i) for i in range(50)], context="robot 'r'")
+    assert len(str(err)) <= wbqp.errors.MESSAGE_LIMIT and "(+" in str(err)
+
+
+def test_contacts_on_frames_are_declared_at_load_time():
+    r = wbqp.load_robot(TALOS, contacts={"left_foot": {"frame": "left_sole_link", "length": 0.2, "width": 0.1},
+                                         "hand": "arm_left_7_link"})
+    assert r.contacts["left_foot"].surface and r.contacts["left_foot"].points.shape == (4, 3)
+    assert r.contacts["hand"].frame == "arm_left_7_link"
+    with pytest.raises(FrameNotFound, match="unknown frame 'left_sole_lnk'.*left_sole_link") as info:
+        wbqp.load_robot(TALOS, contacts={"left_foot": {"frame": "left_sole_lnk", "length": 0.2, "width": 0.1}})
+    assert info.value.option == "contacts"
+    with pytest.raises(InvalidInput, match="contacts is a mapping"):
+        wbqp.load_robot(TALOS, contacts=["left_sole_link"])

@@ -162,3 +162,53 @@ def test_bad_wheeled_segment(tmp_path):
                         {"twist": [0.0, 0.0, 0.0], "duration": 1.0, "contacts": "fixed"}]
     _refused(tmp_path, "centauro_wheeled_straight", lambda d: d.update(segments=drive_then_stand),
              "previous segment must be a stop")
+
+
+# ---------------------------------------------------------------------- URDF robots (example-robot-data)
+
+
+@pytest.mark.parametrize("name", ["talos_com_circle", "solo12_com_circle"])
+def test_a_legged_urdf_robot_runs_its_com_circle_kinematic_and_in_mujoco(name, tmp_path):
+    """Half the 4 s circle: the IK alone tracks the CoM and holds the contacts; in MuJoCo the robot stays
+    up, its contacts within a centimetre (the kinematic IK knows no dynamics; docs/robots.md)."""
+    result = run_scenario(name, out=tmp_path, time_scale=0.5)
+    kin, sim = result.metrics["kinematic"], result.metrics["simulated"]
+    log.info("%s: kinematic %s, simulated %s", name, kin, sim)
+    assert kin["com_error_rms_m"] < 1e-4 and kin["contact_drift_max_m"] < 1e-5
+    assert kin["joint_limit_violation_max_rad"] < 1e-7
+    assert sim["upright"] and sim["com_error_rms_m"] < 0.02 and sim["contact_slip_max_m"] < 0.01
+    assert (tmp_path / "com_circle.png").stat().st_size > 10_000
+
+
+def test_the_arm_reaches_what_it_can_and_settles_short_of_the_rest(tmp_path):
+    """Panda: the targets in reach met to 1e-6 m; the one 1 m ahead settles (tick-to-tick RMS change of
+    q̇ < 0.1 rad/s over the last 0.5 s) rather than chattering between the velocity limits."""
+    result = run_scenario("panda_reach_targets", out=tmp_path)
+    for mode in ("kinematic", "simulated"):
+        near, near2, far = result.metrics[mode]["targets"]
+        assert near["reached"] and near2["reached"], (mode, near, near2)
+        assert not far["reached"] and far["qdot_change_rms_rad_s"] < 0.1, (mode, far)
+        assert result.metrics[mode]["joint_limit_violation_max_rad"] < 1e-7
+    assert (tmp_path / "reach.png").stat().st_size > 10_000
+
+
+def test_series_elastic_modes_need_a_robot_yaml(tmp_path):
+    data = yaml.safe_load(wbqp._paths.find_stack("talos_com_circle").read_text())
+    data["modes"] = ["with_centralised"]
+    (tmp_path / "talos.yaml").write_text(wbqp._paths.find_stack("talos_balance").read_text())
+    data["stack"] = "talos.yaml"  # relative to the scenario file
+    path = tmp_path / "sea.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(wbqp.InvalidInput, match="need a robot.yaml description; robot 'talos' .* runs the modes"):
+        run_scenario(path)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d.update(targets=[[0.1, 0.0]]), "targets is a list of position offsets"),
+    (lambda d: d.update(targets=[]), "targets is a list of position offsets"),
+    (lambda d: d.update(task=3), "task is the name of the stack's Frame task"),
+    (lambda d: d.pop("hold"), "missing 'hold'"),
+    (lambda d: d.update(modes=["with_centralised"]), "modes must be a list of distinct names among"),
+])
+def test_bad_reach_scenarios_name_the_key(tmp_path, edit, match):
+    _refused(tmp_path, "panda_reach_targets", edit, match)

@@ -1,4 +1,5 @@
-"""The series-elastic MuJoCo scene and the report's centralised/decentralised control (Fig. 2, Fig. 6)."""
+"""The series-elastic MuJoCo scene and the report's centralised/decentralised control (Fig. 2, Fig. 6); rigid joints
+with position servos (ServoSimulation): URDF robots standing under their IK controller."""
 
 from __future__ import annotations
 
@@ -8,9 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
+import wbqp
+from benchmarks import urdf_standing as cases
 from wbqp.control import gravity_compensation
 from wbqp.control.sea import SeriesElastic, actuated_positions
-from wbqp.sim import SeaSimulation
+from wbqp.sim import SeaSimulation, ServoSimulation, hold
 from wbqp.sim.scene import build_scene
 
 log = logging.getLogger(__name__)
@@ -75,3 +78,95 @@ def test_reset_at_a_configuration_preloads_the_motors(robot):
     deflection = sim.motor_positions() - sim.link_positions()
     tau_g = gravity_compensation(robot, sim.measured_q(), robot.wheel_frames).tau[sim._elastic]
     np.testing.assert_allclose(deflection, tau_g / sim.stiffness, atol=1e-12)
+
+
+# ---------------------------------------------------------------------- rigid joints, position servos
+
+
+@pytest.mark.parametrize("name", ["talos", "solo12"])
+def test_a_urdf_robot_stands_two_seconds_under_its_controller(name):
+    """Feet held as hard Frame tasks, CoM, posture; q_d and q̇ to the position servos at 1 kHz, gravity
+    compensated. Measured (benchmarks/urdf_standing.py): Talos 1.3 mm, 0.045°; Solo12 1.4 mm, < 0.001°."""
+    robot, sim, r = cases.run(name, 2.0)
+    log.info("%s: %s", name, r.summary())
+    assert r.seconds == pytest.approx(2.0)
+    assert r.finite and not r.warnings
+    assert r.base_height_drift_m < 0.005 and r.base_tilt_deg < 0.5
+    assert r.frame_drift_m < 0.005  # a foot (Solo12) or a sole (Talos) stays where it stood
+    assert r.joint_error_rad < 0.01
+
+
+@pytest.mark.parametrize("name, frame", [("talos_balance", "left_sole_link"), ("solo12_balance", "FL_FOOT"),
+                                         ("panda_reach", "panda_hand_tcp")])
+def test_the_shipped_stacks_stand_two_seconds_in_mujoco(name, frame):
+    """The shipped stack files' controllers (contact terms, CoM, posture; the Panda's hand) run the MuJoCo
+    scene of their robot for 2 s at 1 kHz, gravity compensated on ``robot.contacts``: it stays up and still."""
+    from wbqp.sim import hold
+    from wbqp.sim.urdf_scene import standing_configuration
+
+    stack = wbqp.load_stack(name)
+    robot = stack.robot
+    sim = ServoSimulation(robot)
+    if robot.floating:
+        sim.reset(standing_configuration(robot))
+    r = hold(sim, wbqp.IKController(robot, stack), 2.0, frame=frame)
+    log.info("%s: %s", name, r.summary())
+    assert r.seconds == pytest.approx(2.0) and r.finite and not r.warnings
+    assert r.base_height_drift_m < 0.005 and r.base_tilt_deg < 0.5
+    assert r.frame_drift_m < 0.005 and r.joint_error_rad < 0.01
+
+
+def test_panda_holds_its_pose():
+    robot, sim, r = cases.run("panda", 2.0)
+    log.info("panda: %s", r.summary())
+    assert r.finite and not r.warnings
+    assert r.frame_drift_m < 1e-4 and r.joint_error_rad < 1e-3
+
+
+def test_without_gravity_compensation_the_servos_sag():
+    """The stiffness alone (kp = I ω², 20 Hz) holds Solo12 up, but its knees sag by τ_g/kp (measured: 11 mm
+    of base height, 0.078 rad of joint error in 2 s; compensated 1.4 mm, 1.6e-3 rad)."""
+    _, _, off = cases.run("solo12", 1.0, gravity=False)
+    _, _, on = cases.run("solo12", 1.0)
+    log.info("solo12 without gravity compensation: %s", off.summary())
+    assert off.finite and not off.warnings and off.base_height_drift_m < 0.03
+    assert off.joint_error_rad > 5 * on.joint_error_rad and off.base_height_drift_m > 2 * on.base_height_drift_m
+
+
+def test_the_servo_force_is_pd_plus_feed_forward():
+    """τ = kp(q_d − q) + kv(q̇_d − q̇) + τ_g through the ctrl offset, limited to the effort."""
+    robot = cases.load("panda")
+    sim = ServoSimulation(robot)
+    rng = np.random.default_rng(3)
+    q = robot.home()
+    q[:7] += rng.normal(scale=0.05, size=7)
+    sim.reset(q)
+    sim.data.qvel[:] = rng.normal(scale=0.1, size=sim.model.nv)
+    q_d, v_d = robot.home(), rng.normal(scale=0.2, size=robot.nv)
+    sim.tau_g = sim._gravity(sim.measured_q())
+    sim._command(actuated_positions(robot, q_d), v_d[robot.actuated_v_indices])
+    mujoco.mj_forward(sim.model, sim.data)
+    qa = actuated_positions(robot, sim.measured_q())
+    va = sim.measured_v()[robot.actuated_v_indices]
+    want = sim.kp * (actuated_positions(robot, q_d) - qa) + sim.kv * (v_d[robot.actuated_v_indices] - va) + sim.tau_g
+    effort = robot.model.effortLimit[robot.actuated_v_indices]
+    np.testing.assert_allclose(sim.data.actuator_force[sim.jmap.actuator_index], np.clip(want, -effort, effort),
+                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(sim.tau_g, robot.gravity(sim.measured_q())[robot.actuated_v_indices])
+
+
+def test_centauro_stands_on_rigid_joints_too(robot):
+    """ServoSimulation on a robot.yaml's plain scene: the wheels' velocity servos, the contacts its wheels."""
+    sim = ServoSimulation(robot)
+    assert sim.contacts == robot.wheel_frames and sim._vel.size == len(robot.wheels)
+    ctrl = wbqp.IKController(robot, wbqp.load_stack("centauro_balance", robot), dt=sim.dt)
+    r = hold(sim, ctrl, 1.0, frame="wheel_1")
+    log.info("centauro, rigid: %s", r.summary())
+    assert r.stood(height_m=0.002, tilt_deg=0.1) and r.frame_drift_m < 0.002
+
+
+def test_floating_gravity_compensation_needs_contacts(robot):
+    with pytest.raises(wbqp.InvalidInput, match="needs its contacts"):
+        ServoSimulation(robot, contacts=[])
+    sim = ServoSimulation(robot, contacts=[], gravity_compensation=False)
+    assert not sim.tau_g.any()

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import wbqp
+from wbqp import hqp
 from wbqp.constraints import Contact, JointPositionLimits
 from wbqp.tasks import CoM, Pelvis, Posture
 
@@ -184,3 +185,196 @@ def test_bad_rows_of_a_term_are_refused_by_name(robot, rows, message):
     robot.update(robot.home())
     with pytest.raises(wbqp.InvalidInput, match="bad: .*" + message.replace("(", r"\(").replace(")", r"\)")):
         stack.assemble(1e-3)
+
+
+# ---------------------------------------------------------------- damping near singularities (docs/hqp.md)
+ERD = "package://example-robot-data/robots/"
+ARMS = {  # URDF, hand frame, a configuration away from the arm's singularities
+    "panda": (ERD + "panda_description/urdf/panda.urdf", "panda_hand",
+              [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.02, 0.02]),
+    "ur5": (ERD + "ur_description/urdf/ur5_robot.urdf", "tool0", [0, -1.57, 1.57, -1.57, -1.57, 0.0]),
+}
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def arms():
+    return {name: wbqp.load_robot(path, floating=False) for name, (path, _, _) in ARMS.items()}
+
+
+def _arm_stack(robot, hand, **frame):
+    """A Frame task on the hand, posture below, hard position and velocity limits (a fixed-base arm's stack)."""
+    from wbqp.constraints import JointVelocityLimits
+
+    task = wbqp.tasks.Frame(robot, hand, **frame)
+    return task, wbqp.Stack([task, Posture(robot)], [JointPositionLimits(robot), JointVelocityLimits(robot)])
+
+
+def _reach(robot, name, offset, ticks=2000, exact=False, gain=1.0):
+    """Drive the hand to its start pose moved by ``offset`` [m, world]: (q̇ per tick (ticks, nv), the
+    last report, the target position, the final q)."""
+    _, hand, q0 = ARMS[name]
+    task, stack = _arm_stack(robot, hand, gain=gain)
+    if exact:
+        stack.set_default_damping()  # every level exact: the behaviour before the filter
+    ctrl = wbqp.IKController(robot, stack, dt=DT)
+    q = np.array(q0, dtype=float)
+    target = robot.frame_placement(hand, q).copy()
+    target.translation = target.translation + np.asarray(offset)
+    task.set_target(target)
+    qdots = np.empty((ticks, robot.nv))
+    for k in range(ticks):
+        qdots[k], q = ctrl.step(q)
+    return qdots, ctrl.report(), target.translation, q
+
+
+def _chatter(qdots, last=500):
+    """The tick-to-tick RMS change of q̇ [rad/s] over the last ``last`` ticks: √(mean ‖q̇ₖ₊₁ − q̇ₖ‖²)."""
+    d = np.diff(qdots[-last - 1 :], axis=0)
+    return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_an_out_of_reach_target_gives_a_smooth_command_by_default(arms, name):
+    """1 m beyond the start, out of reach: exact, the arm alternates between velocity limits every tick;
+    with the default damping (the singular-value filter) it stretches towards the target and stops."""
+    robot = arms[name]
+    qdots, report, _, _ = _reach(robot, name, [1.0, 0.0, 0.0])
+    assert _chatter(qdots) < 0.1  # measured: 5e-5 (Panda), 3e-5 (UR5) rad/s
+    assert report.info["damping"][0] > 0 and report.info["conditioning"][0] < wbqp.stack.DEFAULT_SINGULAR_THRESHOLD
+    exact, report, _, _ = _reach(robot, name, [1.0, 0.0, 0.0], exact=True)
+    assert _chatter(exact) > 1.0  # measured: 8.0 (Panda), 7.7 (UR5) rad/s
+    assert not report.info["damping"].any()
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_a_reachable_target_is_tracked_exactly_by_default(arms, name):
+    robot = arms[name]
+    qdots, report, target, q = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0)
+    assert np.linalg.norm(robot.frame_placement(ARMS[name][1], q).translation - target) <= 1e-6
+    assert not report.info["damping"].any()  # no level damped
+    exact, _, _, _ = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0, exact=True)
+    np.testing.assert_array_equal(qdots, exact)  # a filter that does not act changes nothing, bit for bit
+
+
+def test_the_default_damping_leaves_the_level_above_untouched(arms):
+    """Level 1 holds the hand's orientation, level 2 asks its position 1 m away: at every sampled tick of
+    the damped run level 1's cost is that of the exact solve, while level 2 is damped."""
+    from wbqp.constraints import JointVelocityLimits
+
+    robot, (_, hand, q0) = arms["panda"], ARMS["panda"]
+    orientation = wbqp.tasks.Frame(robot, hand, name="orientation", position=False)
+    position = wbqp.tasks.Frame(robot, hand, name="position", orientation=False)
+    stack = wbqp.Stack([orientation, position, Posture(robot)],
+                       [JointPositionLimits(robot), JointVelocityLimits(robot)])
+    ctrl = wbqp.IKController(robot, stack, dt=DT)
+    q = np.array(q0, dtype=float)
+    target = robot.frame_placement(hand, q).copy()
+    target.translation = target.translation + [1.0, 0.0, 0.0]
+    position.set_target(target)
+    solver, damped_ticks = hqp.Solver(), 0
+    for k in range(2000):
+        _, q = ctrl.step(q)
+        if k % 100 == 99:
+            robot.update(q)
+            levels, hard, _ = stack.assemble(DT)
+            damped = solver.solve(levels, hard)
+            thresholds = [lvl.singular_threshold for lvl in levels]
+            for lvl in levels:  # the stack's own Level objects: put back below
+                lvl.singular_threshold = 0.0
+            exact = solver.solve(levels, hard)
+            for lvl, eps in zip(levels, thresholds):
+                lvl.singular_threshold = eps
+            assert abs(damped.costs[0] - exact.costs[0]) <= 1e-9
+            if damped.info["damping"][1] > 0:
+                damped_ticks += 1
+                assert damped.costs[1] > exact.costs[1]  # level 2 gives up some of its own cost
+            assert damped.info["damping"][0] == 0.0
+    assert damped_ticks >= 8, damped_ticks  # the position level is damped once the arm is stretched (11 of 20)
+
+
+def test_damping_settings_default_explicit_and_checked(robot):
+    from wbqp.stack import DEFAULT_DAMPING, EXACT, Damping
+
+    stack = _stack(robot)
+    assert all(stack.damping_settings(k) == DEFAULT_DAMPING for k in (1, 2, 3)) and stack.damping(1) == (0.0, np.inf)
+    stack.set_damping(1, 0.0)  # explicit: exactly what it says, the filter off
+    stack.set_damping(2, step_limit=1.5)
+    stack.set_damping(3, singular_threshold=0.02)  # the other two filter numbers take their defaults
+    assert stack.damping_settings(1) == EXACT and stack.damping_settings(1).exact
+    assert stack.damping_settings(2) == Damping(0.0, 1.5)
+    assert stack.damping_settings(3) == Damping(0.0, np.inf, 0.02, DEFAULT_DAMPING.singular_damping,
+                                                DEFAULT_DAMPING.singular_step)
+    robot.update(robot.home())
+    levels, hard, _ = stack.assemble(1e-3)
+    assert [(lvl.singular_threshold, lvl.step_limit) for lvl in levels] == [(0.0, np.inf), (0.0, 1.5), (0.02, np.inf)]
+    assert hard.singular_threshold == 0.0 and hard.damping == 0.0  # hard rows are never damped
+    fresh = _stack(robot)
+    fresh.set_default_damping()
+    assert all(fresh.damping_settings(k) == EXACT for k in (1, 2, 3))
+    for kwargs, msg in [({"singular_threshold": -1.0}, "singular_threshold"),
+                        ({"singular_damping": np.nan}, "singular_damping"),
+                        ({"singular_step": "far"}, "singular_step"), ({"singular_step": np.inf}, "singular_step")]:
+        with pytest.raises(wbqp.InvalidInput, match=msg):
+            stack.set_damping(1, **kwargs)
+        with pytest.raises(wbqp.InvalidInput, match=msg):
+            stack.set_default_damping(**kwargs)
+
+
+_DAMPED_FILE = """
+robot: centauro
+levels:
+  - [contacts]
+  - [com]
+  - [posture]
+damping: {DAMPING}
+tasks:
+  contacts: {type: Contact}
+  com: {type: CoM}
+  posture: {type: Posture}
+"""
+
+
+def _damped_file(tmp_path, damping, backend=None):
+    text = _DAMPED_FILE.replace("{DAMPING}", damping)
+    if backend:
+        text = f"backend: {backend}\n" + text
+    path = tmp_path / "damped.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_stack_file_damping_default_and_filter_keys(robot, tmp_path):
+    from wbqp.stack import DEFAULT_DAMPING, EXACT, Damping
+
+    spec = "{default: 0, 2: {singular_threshold: 0.01, singular_step: 20}}"
+    stack = wbqp.load_stack(_damped_file(tmp_path, spec), robot)
+    assert stack.damping_settings(1) == EXACT == stack.damping_settings(3)
+    assert stack.damping_settings(2) == Damping(0.0, np.inf, 0.01, DEFAULT_DAMPING.singular_damping, 20.0)
+    stack = wbqp.load_stack(_damped_file(tmp_path, "{3: 1.0e-3}"), robot)
+    assert stack.damping_settings(1) == DEFAULT_DAMPING and stack.damping_settings(3) == Damping(1e-3)
+    # a backend without damping takes a file whose explicit damping is exact, and ignores the default filter
+    stack = wbqp.load_stack(_damped_file(tmp_path, "{2: 0}", backend="daqp"), robot)
+    wbqp.IKController(robot, stack).step(robot.home())
+
+
+@pytest.mark.parametrize("damping, words", [
+    ("{2: {singular: 0.1}}", ["unknown keys ['singular']", "singular_threshold, singular_damping, singular_step"]),
+    ("{default: {singular_step: -1}}", ["singular_step must be a finite number"]),
+    ("{2: {singular_damping: .nan}}", ["singular_damping must be a number"]),
+    ("{defaults: 0}", ["'defaults' is not a level", "level numbers 1..3 and default"]),
+    ("{4: 0.1}", ["level number in 1..3"]),
+    ("[0.1]", ["damping is a mapping"]),
+])
+def test_stack_file_damping_errors_name_the_key(robot, tmp_path, damping, words):
+    with pytest.raises(wbqp.StackFileError) as info:
+        wbqp.load_stack(_damped_file(tmp_path, damping), robot)
+    message = str(info.value)
+    assert "damping" in message and getattr(info.value, "key", "damping") == "damping"
+    for w in words:
+        assert w in message, message
+
+
+def test_stack_file_refuses_explicit_damping_for_a_backend_without_it(robot, tmp_path):
+    with pytest.raises(wbqp.StackFileError, match="cannot damp levels"):
+        wbqp.load_stack(_damped_file(tmp_path, "{2: {singular_threshold: 0.01}}", backend="daqp"), robot)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,7 +37,13 @@ def _write(tmp_path, text, name="stack.yaml"):
 
 @pytest.mark.parametrize("name", _paths.available_stacks())
 def test_shipped_stack_files_load_and_step(robot, name):
-    stack = wbqp.load_stack(name, robot)
+    from wbqp.stackfile import read_yaml
+
+    if read_yaml(_paths.find_stack(name)).get("robot", "centauro") == "centauro":
+        stack = wbqp.load_stack(name, robot)
+    else:  # a stack file for another robot (a robot: mapping, e.g. example-robot-data's Panda) loads its own
+        stack = wbqp.load_stack(name)
+        robot = stack.robot
     ctrl = wbqp.IKController(robot, stack)
     qdot, _ = ctrl.step(robot.home())
     assert qdot.shape == (robot.nv,)
@@ -97,7 +104,7 @@ BAD = [
     ("  - [posture]", "  - [posture]\n  - []", ["key 'levels'", "level 4 is empty"]),
     ("constraints: [limits]", "damping: {4: 0.5}\nconstraints: [limits]", ["key 'damping'", "level number in 1..3"]),
     ("constraints: [limits]", "damping: {2: -1}\nconstraints: [limits]", ["key 'damping'", "finite number"]),
-    ("constraints: [limits]", "damping: [0.5]\nconstraints: [limits]", ["key 'damping'", "level number: λ"]),
+    ("constraints: [limits]", "damping: [0.5]\nconstraints: [limits]", ["key 'damping'", "damping is a mapping {level number"]),
     ("constraints: [limits]", "damping: {2: {step: 1}}\nconstraints: [limits]", ["key 'damping'", "unknown keys ['step']", "step_limit"]),
     ("constraints: [limits]", "damping: 0\nconstraints: [limits]", ["key 'damping'", "mapping"]),
     ("constraints: [limits]", "damping: {2: true}\nconstraints: [limits]", ["key 'damping'", "must be a number"]),
@@ -208,3 +215,156 @@ def test_a_malformed_file_gets_a_clear_error_before_anything_is_built(robot, tmp
         wbqp.load_stack(path, robot)
     assert str(path) in str(info.value) and fragment in str(info.value), str(info.value)
     assert len(str(info.value)) < 500
+
+
+# ---------------------------------------------------------------------- robot: {urdf: ..., srdf: ..., home: ...}
+ERD = "package://example-robot-data/robots/"
+ARM_URDF = """<robot name="arm">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="hand"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="finger" type="prismatic"><parent link="l2"/><child link="hand"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.05" effort="1" velocity="1"/></joint>
+</robot>
+"""
+ARM_SRDF = """<robot name="arm">
+  <group_state name="ready" group="arm"><joint name="j1" value="0.5"/><joint name="j2" value="-0.25"/>
+    <joint name="finger" value="0.01"/></group_state>
+  <disable_collisions link1="base" link2="l1" reason="Adjacent"/>
+</robot>
+"""
+ARM_STACK = """
+robot: {robot}
+levels:
+  - [posture]
+constraints: [limits]
+tasks:
+  posture: {{type: Posture, gain: 2.0}}
+  limits: {{type: JointPositionLimits}}
+"""
+
+
+@pytest.fixture
+def arm_files(tmp_path, monkeypatch):
+    """An arm URDF + SRDF in tmp/robot/, stack files go in tmp/stacks/, the working directory elsewhere."""
+    (tmp_path / "robot").mkdir()
+    (tmp_path / "stacks").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "robot" / "arm.urdf").write_text(ARM_URDF)
+    (tmp_path / "robot" / "arm.xml").write_text(ARM_URDF)
+    (tmp_path / "robot" / "arm.srdf").write_text(ARM_SRDF)
+    monkeypatch.chdir(tmp_path / "elsewhere")  # the paths are relative to the stack file, not to here
+    return tmp_path
+
+
+def _arm_stack(tmp, robot: str, name: str = "arm.yaml"):
+    return _write(tmp / "stacks", ARM_STACK.format(robot=robot), name)
+
+
+def test_a_robot_mapping_with_paths_relative_to_the_stack_file(arm_files):
+    path = _arm_stack(arm_files, "{urdf: ../robot/arm.urdf, srdf: ../robot/arm.srdf, home: ready, floating: false, "
+                                 "locked_joints: [finger]}")
+    stack = wbqp.load_stack(path)
+    robot = stack.robot
+    assert (robot.name, robot.nq, robot.floating) == ("arm", 2, False)
+    assert robot.source == arm_files / "stacks" / ".." / "robot" / "arm.urdf"
+    np.testing.assert_array_equal(robot.home(), [0.5, -0.25])
+    assert robot.locked_joints == {"finger": [0.01]} and robot.disabled_collision_pairs == [("base", "l1")]
+    np.testing.assert_array_equal(stack.task("posture").reference, [0.5, -0.25])
+    # the same robot given to load_stack: checked by its source file
+    assert wbqp.load_stack(path, robot).robot is robot
+    other = wbqp.load_robot(arm_files / "robot" / "arm.xml", floating=False)
+    with pytest.raises(wbqp.StackFileError, match="key 'robot.urdf': the file is for robot '../robot/arm.urdf' but was "
+                       "given robot 'arm'"):
+        wbqp.load_stack(path, other)
+
+
+def test_a_robot_mapping_takes_home_and_locked_joints_as_mappings(arm_files):
+    path = _arm_stack(arm_files, "{urdf: ../robot/arm.urdf, floating: false, home: {j1: 0.3}, locked_joints: {finger: 0.02}}")
+    robot = wbqp.load_stack(path).robot
+    np.testing.assert_array_equal(robot.home(), [0.3, 0.0])
+    assert robot.locked_joints == {"finger": [0.02]} and robot.named_states == {}
+    path = _arm_stack(arm_files, "{urdf: ../robot/arm.urdf, contacts: {tip: {frame: hand, point: [0, 0, 0.01]}}}", "c.yaml")
+    assert wbqp.load_stack(path).robot.contacts["tip"].center.tolist() == [0, 0, 0.01]
+
+
+@pytest.mark.parametrize("robot", ["../robot/arm.xml", "../robot/arm.urdf", "'../robot/arm'"])
+def test_a_robot_path_string_is_relative_to_the_stack_file(arm_files, robot):
+    if robot == "'../robot/arm'":  # a file without a suffix is a path too, and still a URDF
+        (arm_files / "robot" / "arm").write_text(ARM_URDF)
+    stack = wbqp.load_stack(_arm_stack(arm_files, robot))
+    assert stack.robot.name == "arm" and stack.robot.floating
+    assert wbqp.load_stack(_arm_stack(arm_files, robot, "again.yaml"), stack.robot).robot is stack.robot
+
+
+def test_a_robot_mapping_with_package_uris():
+    text = ARM_STACK.format(robot=f"{{urdf: '{ERD}talos_data/robots/talos_reduced.urdf', "
+                                  f"srdf: '{ERD}talos_data/srdf/talos.srdf', home: half_sitting}}")
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        stack = wbqp.load_stack(_write(Path(d), text))
+    robot = stack.robot
+    assert robot.name == "talos" and robot.home()[2] == pytest.approx(1.01927)
+    given = wbqp.load_robot(robot.source)  # the same file, loaded by path: the same robot
+    with tempfile.TemporaryDirectory() as d:
+        assert wbqp.load_stack(_write(Path(d), text), given).robot is given
+
+
+@pytest.mark.parametrize("robot, key, fragments", [
+    ("{urdfs: ../robot/arm.urdf}", "robot.urdfs", ["unknown key; valid keys (closest first): urdf, srdf"]),
+    ("{srdf: ../robot/arm.srdf}", "robot.urdf", ["a robot mapping needs 'urdf'", "valid keys: urdf, srdf, home"]),
+    ("{urdf: 3}", "robot.urdf", ["a path (relative to this file) or a package:// URI, got 3"]),
+    ("{urdf: ../robot/nope.urdf}", "robot.urdf", ["nope.urdf: URDF file not found"]),
+    ("{urdf: '../robot/arm.urdf.xacro'}", "robot.urdf", ["a xacro file: expand it to a URDF first"]),
+    ("{urdf: 'package://no_such_pkg/arm.urdf'}", "robot.urdf", ["unknown package 'no_such_pkg'; searched"]),
+    ("{urdf: ../robot/arm.urdf, floating: 'no'}", "robot.floating", ["floating must be true or false, got 'no'"]),
+    ("{urdf: ../robot/arm.urdf, srdf: ../robot/none.srdf}", "robot.srdf", ["none.srdf: SRDF file not found"]),
+    ("{urdf: ../robot/arm.urdf, srdf: ../robot/arm.srdf, home: reddy}", "robot.home",
+     ["unknown named state 'reddy'", "valid named states (closest first): ready"]),
+    ("{urdf: ../robot/arm.urdf, home: 3}", "robot.home", ["home is an SRDF state name, a mapping"]),
+    ("{urdf: ../robot/arm.urdf, home: {j3: 0.1}}", "robot.home", ["unknown joint 'j3'", "j1"]),
+    ("{urdf: ../robot/arm.urdf, locked_joints: [fingr]}", "robot.locked_joints",
+     ["unknown joint 'fingr' in robot 'arm' (locked_joints); valid joints (closest first): finger"]),
+    ("{urdf: ../robot/arm.urdf, locked_joints: [root_joint]}", "robot.locked_joints", ["is the free-flyer"]),
+    ("{urdf: ../robot/arm.urdf, locked_joints: finger}", "robot.locked_joints", ["a list of joint names"]),
+    ("{urdf: ../robot/arm.urdf, floating: false, ground: true}", "robot.ground", ["has a fixed base"]),
+    ("{urdf: ../robot/arm.urdf, ground: 1.5}", "robot.ground", ["ground is true, false, a frame name"]),
+    ("{urdf: ../robot/arm.urdf, contacts: [hand]}", "robot.contacts", ["contacts is a mapping {name:"]),
+    ("{urdf: ../robot/arm.urdf, contacts: {tip: {frame: hnd}}}", "robot.contacts",
+     ["unknown frame 'hnd' in robot 'arm'", "hand"]),
+    ("[../robot/arm.urdf]", "robot", ["robot is a robot name, a path (relative to this file) or a mapping"]),
+    ("../robot/missing.xml", "robot", ["missing.xml: URDF file not found"]),
+    ("'package://example-robot-data/robots/nope.urdf'", "robot", ["but it has no 'robots/nope.urdf'"]),
+])
+def test_a_bad_robot_key_names_the_sub_key_and_the_valid_options(arm_files, robot, key, fragments):
+    path = _arm_stack(arm_files, robot)
+    with pytest.raises(wbqp.StackFileError) as info:
+        wbqp.load_stack(path)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}, key {key!r}: "), msg
+    for f in fragments:
+        assert f in msg, (f, msg)
+    assert len(msg) <= wbqp.errors.MESSAGE_LIMIT
+
+
+def test_a_given_robot_is_checked_against_a_bad_robot_mapping(arm_files, robot):
+    with pytest.raises(wbqp.StackFileError, match="key 'robot.urdfs': unknown key"):
+        wbqp.load_stack(_arm_stack(arm_files, "{urdfs: x.urdf}"), robot)
+
+
+def test_a_scenario_file_takes_the_same_robot_key(arm_files):
+    from wbqp.scenarios.runner import load_scenario
+
+    text = "scenario: com_circle\nstack: centauro_balance\nrobot: {robot}\nradius: 0.02\nperiod: 4.0\nduration: 1.0\n"
+    sc = load_scenario(_write(arm_files / "stacks", text.format(robot="{urdf: ../robot/arm.urdf, floating: false}"),
+                              "sc.yaml"))
+    assert sc.robot == {"urdf": "../robot/arm.urdf", "floating": False} and "robot" not in sc.params
+    from wbqp.stackfile import load_robot_spec
+
+    assert load_robot_spec(sc.path, sc.robot).nq == 3  # resolved against the scenario file
+    with pytest.raises(wbqp.StackFileError, match="key 'robot.urfd': unknown key; valid keys"):
+        load_scenario(_write(arm_files / "stacks", text.format(robot="{urfd: ../robot/arm.urdf}"), "bad.yaml"))
+    assert load_scenario("centauro_com_circle").robot is None

@@ -1,4 +1,4 @@
-"""wbqp: whole-body control of leg-wheeled robots by strict-priority quadratic programming.
+"""wbqp: whole-body control by strict-priority quadratic programming: CENTAURO first, any URDF robot.
 
 Public names: :func:`load_robot`, :class:`RobotModel`, :class:`Stack`, :func:`load_stack`,
 :class:`IKController`, and the errors in :mod:`wbqp.errors`. Task types are in
@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 
 from . import constraints, control, tasks
+from .contacts import ContactGeometry
 from .controller import IKController
 from .errors import (
     DescriptionError,
@@ -18,6 +19,7 @@ from .errors import (
     JointNotFound,
     RobotNotFound,
     StackFileError,
+    StateNotFound,
     WbqpError,
 )
 from .robot import RobotModel, load_robot
@@ -29,6 +31,7 @@ __version__ = "0.1.0"
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
+    "ContactGeometry",
     "DescriptionError",
     "FrameNotFound",
     "IKController",
@@ -38,6 +41,7 @@ __all__ = [
     "RobotNotFound",
     "Stack",
     "StackFileError",
+    "StateNotFound",
     "WbqpError",
     "constraints",
     "control",

@@ -5,6 +5,8 @@ Robots: the directories in the ``WBQP_ROBOTS_PATH`` environment variable
 checkout or an editable install), then the copy installed with the package.
 Stack files: likewise ``WBQP_STACKS_PATH``, the project's ``tasks/``, then the
 installed copy.
+Files inside ROS-style packages (``package://NAME/path``, in URDFs, SRDFs and their meshes):
+:func:`resolve_package_uri`, against :func:`package_dirs`.
 """
 
 from __future__ import annotations
@@ -73,3 +75,91 @@ def find_stack(name: str) -> Path | None:
         if f.is_file():
             return f
     return None
+
+
+# ---------------------------------------------------------------------- package:// URIs
+PACKAGE_SCHEME = "package://"
+
+
+def _site_dirs() -> list[Path]:
+    """The interpreter's site-packages directories (system, user and venv), existing only, in order."""
+    import site
+    import sys
+    import sysconfig
+
+    found: list[str] = []
+    try:
+        found += site.getsitepackages()
+    except AttributeError:  # pragma: no cover (old virtualenv's site module)
+        pass
+    found += [sysconfig.get_paths()[k] for k in ("purelib", "platlib")]
+    found += [p for p in sys.path if p.endswith("site-packages")]
+    try:
+        found.append(site.getusersitepackages())
+    except AttributeError:  # pragma: no cover
+        pass
+    out: list[Path] = []
+    for p in found:
+        d = Path(p)
+        if d.is_dir() and d not in out:
+            out.append(d)
+    return out
+
+
+def package_dirs(extra=()) -> list[Path]:
+    """Where ``package://NAME/...`` is looked up, in priority order (existing directories only).
+
+    1. ``extra`` (what the caller passes, e.g. ``load_robot(..., package_dirs=[...])``);
+    2. each entry of ``ROS_PACKAGE_PATH`` (``os.pathsep``-separated): a directory that holds
+       packages (``ENTRY/NAME``) or is one (its last component is ``NAME``);
+    3. ``share/`` of each entry of ``AMENT_PREFIX_PATH`` (ROS 2: ``ENTRY/share/NAME``);
+    4. ``cmeel.prefix/share/`` of each site-packages directory: where pip-installed cmeel
+       packages (``example-robot-data``, ``pinocchio``…) put their data.
+    """
+    dirs = [Path(p) for p in extra]
+    dirs += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    dirs += [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    dirs += [d / "cmeel.prefix" / "share" for d in _site_dirs()]
+    out: list[Path] = []
+    for d in dirs:
+        if d.is_dir() and d not in out:
+            out.append(d)
+    return out
+
+
+def is_package_uri(text) -> bool:
+    """Whether ``text`` (a str) is a ``package://`` URI."""
+    return isinstance(text, str) and text.startswith(PACKAGE_SCHEME)
+
+
+def resolve_package_uri(uri: str, extra_dirs=(), *, must_exist: bool = True) -> Path:
+    """The file that ``package://NAME/REST`` names: ``DIR/NAME/REST`` for the first of
+    :func:`package_dirs` ``(extra_dirs)`` that holds package ``NAME``.
+
+    A path without the scheme is returned as a :class:`~pathlib.Path`, unchanged. Errors
+    (:class:`wbqp.DescriptionError`): no package name; an unknown package (the message lists
+    the directories searched and how to add one); with ``must_exist``, a package found but
+    without ``REST`` (the message names the file looked for).
+    """
+    from .errors import DescriptionError, _cut, name_list
+
+    if not is_package_uri(uri):
+        return Path(uri)
+    name, _, rest = uri[len(PACKAGE_SCHEME):].partition("/")
+    if not name or name in (".", ".."):
+        raise DescriptionError(_cut(uri, 160), "a package URI is package://NAME/path/in/the/package")
+    searched = package_dirs(extra_dirs)
+    for d in searched:
+        if (d / name).is_dir():
+            root = d / name
+        elif d.name == name:
+            root = d  # a ROS_PACKAGE_PATH entry that is the package itself
+        else:
+            continue
+        path = root / rest if rest else root
+        if must_exist and not path.exists():
+            raise DescriptionError(_cut(uri, 160), f"package {name!r} is at {root}, but it has no {rest!r} ({path})")
+        return path
+    raise DescriptionError(_cut(uri, 160), f"unknown package {name!r}; searched (in order): "
+                           f"{name_list([str(d) for d in searched], 8) or '<no directory>'}; add the directory that holds "
+                           f"{name}/ to ROS_PACKAGE_PATH (or pip install the package that ships it)")

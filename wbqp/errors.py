@@ -26,28 +26,55 @@ def _cut(text: str, limit: int) -> str:
     return text if len(text) <= limit else text[: max(limit - 1, 0)] + "…"
 
 
-def _closest_first(name: str, valid: Iterable[str], limit: int = 12) -> list[str]:
-    """Return ``valid`` with the closest matches to ``name`` first, at most ``limit`` names."""
-    valid = list(valid)
-    close = difflib.get_close_matches(name, valid, n=limit, cutoff=0.5)
-    rest = [v for v in valid if v not in close]
+def _closest_first(name: str, valid: Iterable[str], limit: int = 12, cutoff: float = 0.5) -> list[str]:
+    """Return ``valid`` with the closest matches to ``name`` first, at most ``limit`` names.
+
+    The close matches (difflib similarity ≥ ``cutoff``) come by decreasing similarity, ties in
+    the order of ``valid``; then the rest of ``valid`` in its own order. So a caller that orders
+    ``valid`` by how likely each name is meant (a robot's links before its joint frames) gets
+    that order among equally close names and after them. Deterministic.
+    """
+    valid = list(dict.fromkeys(valid))
+    key = str(name)
+    matcher = difflib.SequenceMatcher()
+    matcher.set_seq2(key)
+    scored = []
+    for i, v in enumerate(valid):
+        matcher.set_seq1(str(v))
+        if matcher.real_quick_ratio() >= cutoff and matcher.quick_ratio() >= cutoff:
+            score = matcher.ratio()
+            if score >= cutoff:
+                scored.append((-score, i, v))
+    close = [v for _, _, v in sorted(scored)[:limit]]
+    taken = set(close)
+    rest = [v for v in valid if v not in taken]
     return (close + rest)[:limit]
 
 
 class _NamedLookupError(WbqpError, KeyError):
-    """An unknown name; the message lists the valid names, closest matches first."""
+    """An unknown name; the message lists the valid names, closest matches first.
+
+    As many names are shown as fit in :data:`MESSAGE_LIMIT` characters (at most 12), the
+    rest counted.
+    """
 
     kind = "name"
 
     def __init__(self, name: str, valid: Iterable[str], context: str = ""):
         self.name = name
         self.valid = list(valid)
-        shown = _closest_first(str(name), self.valid)
-        more = len(self.valid) - len(shown)
-        where = f" in {context}" if context else ""
-        msg = f"unknown {self.kind} {_cut(repr(name), 80)}{where}; valid {self.kind}s (closest first): {', '.join(shown)}"
-        if more > 0:
-            msg += f" (+{more} more)"
+        where = f" in {_cut(context, 240)}" if context else ""
+        head = f"unknown {self.kind} {_cut(repr(name), 80)}{where}; valid {self.kind}s (closest first): "
+        shown: list[str] = []
+        ranked = _closest_first(str(name), self.valid)
+        budget = MESSAGE_LIMIT - len(head) - len(" (+9999 more)")
+        for n in ranked:
+            n = _cut(str(n), 80)
+            if len(", ".join([*shown, n])) > budget:
+                break
+            shown.append(n)
+        more = len(dict.fromkeys(self.valid)) - len(shown)
+        msg = head + ", ".join(shown) + (f" (+{more} more)" if more > 0 else "")
         super().__init__(msg)
 
     def __str__(self) -> str:  # KeyError would quote the message
@@ -64,6 +91,12 @@ class JointNotFound(_NamedLookupError):
     """A joint name that the model does not have."""
 
     kind = "joint"
+
+
+class StateNotFound(_NamedLookupError):
+    """A named configuration (an SRDF ``group_state``) that the robot does not have."""
+
+    kind = "named state"
 
 
 class RobotNotFound(_NamedLookupError):

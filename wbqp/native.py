@@ -105,8 +105,7 @@ class Tick:
             for term in level:
                 if term.active:
                     terms.append((term, k + 1, np.atleast_1d(np.asarray(stack._weights[term.name], dtype=float))))
-            lam, delta = stack.damping(k + 1)
-            core.set_damping(k + 1, float(lam), float(delta))
+            core.set_damping(k + 1, *(float(v) for v in stack.damping_settings(k + 1)))
         terms += [(term, 0, np.ones(1)) for term in stack._hard if term.active]
         for term, level, weight in terms:
             twin = term._native

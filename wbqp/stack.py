@@ -19,18 +19,70 @@ and rebuilt when it changes.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from .errors import InvalidInput
 from .hqp import Level
-from .hqp.problem import check_damping
+from .hqp.problem import check_damping, check_singular
 from .terms import Term, echo, finite_float, finite_vector, is_scalar, key_error
 
 #: The control period [s] of a controller whose stack and constructor give none.
 DEFAULT_DT = 0.001
 #: The most rows one level, or the hard constraints, may have (the shipped stacks have up to 82).
 MAX_LEVEL_ROWS = 1000
+
+
+class Damping(NamedTuple):
+    """How a level is damped (docs/hqp.md, "Damped levels"; the math: :class:`wbqp.hqp.Level`).
+
+    ``damping`` λ ≥ 0 (constant, in the units of the level's cost per unit of x), ``step_limit``
+    Δ > 0 [rad/s, m/s; inf: none], and the singular-value filter's ``singular_threshold`` ε and
+    ``singular_damping`` λ_max (dimensionless, relative to the level's largest row; 0: off) and
+    ``singular_step`` Δ₀ [rad/s, m/s: the filter leaves a level whose exact step is shorter exact].
+    """
+
+    damping: float = 0.0
+    step_limit: float = np.inf
+    singular_threshold: float = 0.0
+    singular_damping: float = 0.0
+    singular_step: float = 0.0
+
+    @property
+    def exact(self) -> bool:
+        """Whether the level is solved exactly (no damping, no step limit, no filter)."""
+        return self.damping == 0.0 and self.step_limit == np.inf and not (self.singular_threshold > 0.0
+                                                                            and self.singular_damping > 0.0)
+
+
+#: The filter's defaults (docs/hqp.md, "Damped levels", where they are measured): a level is
+#: damped when its smallest singular value in the free coordinates falls below 0.5 % of its
+#: largest row norm s and its exact step along that direction is longer than 100 (rad/s, m/s,
+#: which no joint of the robots here can move at), by up to 0.2·s.
+DEFAULT_SINGULAR_THRESHOLD = 0.005
+DEFAULT_SINGULAR_DAMPING = 0.2
+DEFAULT_SINGULAR_STEP = 100.0
+#: How a level with no damping of its own is damped: by the singular-value filter only, so
+#: that a well-conditioned level, or one that asks little, stays exact.
+DEFAULT_DAMPING = Damping(0.0, np.inf, DEFAULT_SINGULAR_THRESHOLD, DEFAULT_SINGULAR_DAMPING, DEFAULT_SINGULAR_STEP)
+#: No damping at all: ``set_damping(level, 0.0)``.
+EXACT = Damping()
+
+
+def damping_spec(damping=0.0, step_limit=np.inf, singular_threshold=None, singular_damping=None,
+                 singular_step=None, where: str = "damping") -> Damping:
+    """A checked :class:`Damping`: the filter is off when none of its three numbers is given, and
+    those not given take their defaults (:data:`DEFAULT_SINGULAR_THRESHOLD`,
+    :data:`DEFAULT_SINGULAR_DAMPING`, :data:`DEFAULT_SINGULAR_STEP`) when one is. InvalidInput
+    naming ``where`` for a bad value."""
+    lam, radius = check_damping(damping, step_limit, where)
+    if singular_threshold is None and singular_damping is None and singular_step is None:
+        return Damping(lam, radius)
+    filt = check_singular(DEFAULT_SINGULAR_THRESHOLD if singular_threshold is None else singular_threshold,
+                          DEFAULT_SINGULAR_DAMPING if singular_damping is None else singular_damping,
+                          DEFAULT_SINGULAR_STEP if singular_step is None else singular_step, where)
+    return Damping(lam, radius, *filt)
 
 
 def overshoots(term: Term, dt: float) -> bool:
@@ -93,7 +145,10 @@ class Stack:
     """Strict-priority levels of weighted terms, plus hard constraints.
 
     ``levels``: one item per level, level 1 first; an item is a term, a (term, weight)
-    pair, or a list of those. ``constraints``: terms held at every level.
+    pair, or a list of those. ``constraints``: terms held at every level. Every level is
+    damped by :data:`DEFAULT_DAMPING` (the singular-value filter, which leaves it exact unless
+    it is near a singularity and asks a long step there) until :meth:`set_damping` or
+    :meth:`set_default_damping` says otherwise.
     ``dt`` [s] and ``backend`` are defaults for an :class:`wbqp.IKController` (set by stack files).
     """
 
@@ -106,7 +161,8 @@ class Stack:
         self._weights: dict[str, float | np.ndarray] = {}
         self._hard: list[Term] = []
         self._layout = None  # (row layout, (buffers, per-group Level)) of the last tick, reused while it holds
-        self._damping: dict[int, tuple[list, tuple[float, float]]] = {}  # id(level's term list) -> (it, (λ, Δ))
+        self._damping: dict[int, tuple[list, Damping]] = {}  # id(level's term list) -> (it, its damping)
+        self._default_damping = DEFAULT_DAMPING  # that of every level without its own
         self._terms: dict[str, Term] = {}
         self._version = 0  # counts the changes of the plan (terms, levels, weights, damping, activation)
         self.robot = None  # the RobotModel every term is built for (set by the first term)
@@ -215,32 +271,61 @@ class Stack:
         self._levels = [lvl for lvl in self._levels if lvl]
         self._version += 1
 
-    def set_damping(self, level: int, damping: float = 0.0, step_limit: float = np.inf) -> None:
+    def set_damping(self, level: int, damping: float = 0.0, step_limit: float = np.inf, *,
+                    singular_threshold: float | None = None, singular_damping: float | None = None,
+                    singular_step: float | None = None) -> None:
         """Damp level ``level`` (1-based) — see :class:`wbqp.hqp.Level` for the math.
 
-        ``damping`` λ ≥ 0 always applies; ``step_limit`` Δ > 0 [rad/s, m/s, the 2-norm of
-        the level's step] raises λ only on ticks where the level would ask for more (a
-        Levenberg–Marquardt trust region), so a level that is met within Δ stays exact.
-        For a level whose target may be out of reach: its least squares then stops driving
-        directions it barely moves at full speed, which would otherwise chatter at the
-        velocity limits. The levels above are untouched, the levels below keep its nullspace.
+        A level given no damping of its own has :data:`DEFAULT_DAMPING` (or the stack's
+        :meth:`set_default_damping`): the singular-value filter alone, which leaves the level
+        exact unless its rows are near singular in the coordinates the levels above leave free
+        (an arm stretched towards a target out of reach, a task in conflict with a level above)
+        and its exact step along the weak direction is longer than 100 rad/s (docs/hqp.md).
+        This call replaces that default by exactly what it lists:
+
+        * ``damping`` λ ≥ 0 always applies (``set_damping(level, 0.0)``: exact, the filter off);
+        * ``step_limit`` Δ > 0 [rad/s, m/s, the 2-norm of the level's step] raises λ only on
+          ticks where the level would ask for more (a Levenberg–Marquardt trust region);
+        * ``singular_threshold`` ε, ``singular_damping`` λ_max (dimensionless) and ``singular_step``
+          Δ₀ [rad/s, m/s] turn the filter on; those not given take their defaults (0.005, 0.2, 100).
+
+        Damping keeps a target out of reach from driving the directions the level barely moves
+        at full speed, which would otherwise alternate between velocity limits tick to tick.
+        The levels above are untouched, the levels below keep the level's nullspace.
         """
         if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 1 <= level <= len(self._levels):
             raise InvalidInput(f"level must be a level number in 1..{len(self._levels)}, got {level!r}")
         lvl = self._levels[int(level) - 1]
-        self._damping[id(lvl)] = (lvl, check_damping(damping, step_limit, f"level {level}"))
+        self._damping[id(lvl)] = (lvl, damping_spec(damping, step_limit, singular_threshold, singular_damping,
+                                                    singular_step, f"level {level}"))
         self._layout = None
         self._version += 1
 
-    def damping(self, level: int) -> tuple[float, float]:
-        """(λ, Δ) of level ``level``: its damping and step limit ((0, inf): exact).
+    def set_default_damping(self, damping: float = 0.0, step_limit: float = np.inf, *,
+                            singular_threshold: float | None = None, singular_damping: float | None = None,
+                            singular_step: float | None = None) -> None:
+        """The damping of every level that has none of its own (:meth:`set_damping`), with the same
+        arguments: ``set_default_damping()`` makes those levels exact, as they were before the filter
+        became the default. New stacks start with :data:`DEFAULT_DAMPING`."""
+        self._default_damping = damping_spec(damping, step_limit, singular_threshold, singular_damping,
+                                             singular_step, "the default damping")
+        self._layout = None
+        self._version += 1
+
+    def damping_settings(self, level: int) -> Damping:
+        """The :class:`Damping` level ``level`` is solved with: its own, else the stack's default.
 
         The damping belongs to the level, not to its number: it follows the level when
         levels above it are removed, and goes with it when it empties.
         """
         lvl = self._levels[level - 1] if 1 <= level <= len(self._levels) else None
         entry = self._damping.get(id(lvl))
-        return entry[1] if entry is not None and entry[0] is lvl else (0.0, np.inf)
+        return entry[1] if entry is not None and entry[0] is lvl else self._default_damping
+
+    def damping(self, level: int) -> tuple[float, float]:
+        """(λ, Δ) of level ``level``: its constant damping and step limit ((0, inf): neither; the
+        singular-value filter may still damp it: :meth:`damping_settings`)."""
+        return tuple(self.damping_settings(level)[:2])
 
     def set_weight(self, name: str, weight) -> None:
         """The weight of a term within its level: a scalar, or one value per row (dimensionless, ≥ 0)."""
@@ -377,7 +462,8 @@ class Stack:
             level = Level.trusted(E[i : i + me] if me else None, e[i : i + me] if me else None,
                                   C[j : j + mi] if mi else None, lo[j : j + mi] if mi else None,
                                   hi[j : j + mi] if mi else None, None, name)
-            level.damping, level.step_limit = (0.0, np.inf) if hard else self.damping(k + 1)
+            (level.damping, level.step_limit, level.singular_threshold, level.singular_damping,
+             level.singular_step) = EXACT if hard else self.damping_settings(k + 1)
             if not hard:
                 level.weights = self._level_weights(terms)
             # weights set once per layout (set_weight starts a new one) unless a term's change per tick

@@ -2,14 +2,16 @@
 
 ::
 
-    robot: centauro            # a robot name or path (optional when load_stack gets a robot)
+    robot: centauro            # a robot name, a path or {urdf: ..., srdf: ..., home: ...} (optional when
+                               # load_stack gets a robot; paths relative to the file)
     dt: 0.001                  # s
     backend: default           # any wbqp.hqp backend
     levels:                    # strict priority, level 1 first; each level lists task names
       - [contacts]
       - [pelvis, com]
       - [posture]
-    damping: {2: {step_limit: 1.0}}   # optional: level 2 asks at most 1 rad/s (damped beyond)
+    damping: {2: {step_limit: 1.0}}   # optional: level 2 asks at most 1 rad/s (damped beyond); the
+                                      # levels not listed keep the singular-value filter (docs/hqp.md)
     constraints: [joint_limits]   # hard constraints, held at every level
     tasks:                     # definitions: type + that type's fields (+ weight)
       contacts: {type: Contact}
@@ -267,37 +269,7 @@ def load_stack(path, robot=None) -> Stack:
             stack.add_constraint(terms[n])
         except WbqpError as exc:
             raise StackFileError(path, str(exc), task=n, key=getattr(exc, "key", None)) from None
-    damping = data.get("damping")
-    if damping is not None and not isinstance(damping, dict):
-        raise StackFileError(path, "damping is a mapping {level number: λ, or {damping: λ, step_limit: Δ}}, "
-                             f"got {_echo(damping)}", key="damping")
-
-    def number(v, what, level):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or np.isnan(v):
-            raise StackFileError(path, f"damping of level {_echo(level)}: {what} must be a number, got {_echo(v)}",
-                                 key="damping")
-        return float(v)
-
-    for level, spec in (damping or {}).items():
-        if isinstance(spec, dict):
-            bad = [k for k in spec if k not in ("damping", "step_limit")]
-            if bad:
-                raise StackFileError(path, f"damping of level {_echo(level)}: unknown keys {bad}; valid: damping, step_limit",
-                                     key="damping")
-            args = (number(spec.get("damping", 0.0), "damping", level),
-                    number(spec.get("step_limit", float("inf")), "step_limit", level))
-        else:
-            args = (number(spec, "λ", level), float("inf"))
-        try:
-            stack.set_damping(level, *args)
-        except WbqpError as exc:
-            raise StackFileError(path, f"damping {{{_echo(level)}: {_echo(spec)}}}: {exc}", key="damping") from None
-    if damping and backend is not None:
-        from .hqp.backends import damps
-
-        if not damps(backend):
-            raise StackFileError(path, f"backend {backend!r} cannot damp levels; use backend 'default' or 'nullspace', "
-                                 "or leave damping out", key="damping")
+    _damping(path, data.get("damping"), stack, backend)
     for n in used:  # the names a term reads (a Steering task's sources) are checked here, not at the first tick
         try:
             terms[n]._bind()
@@ -306,34 +278,198 @@ def load_stack(path, robot=None) -> Stack:
     return stack
 
 
+#: the keys of a ``robot:`` mapping (the options of wbqp.load_robot)
+ROBOT_KEYS = ("urdf", "srdf", "home", "floating", "locked_joints", "ground", "contacts")
+
+
+def _is_robot_name(text: str) -> bool:
+    """A bare robot name (``centauro``): no directory separator, no suffix, not a package:// URI.
+
+    Anything else is a path, relative to the stack file (``./centauro`` for a folder beside it).
+    """
+    return not _paths.is_package_uri(text) and "/" not in text and "\\" not in text and \
+        not Path(text).suffix and text not in (".", "..")
+
+
+def _file_path(path: Path, value: str) -> str | Path:
+    """A path written in the stack file at ``path``: a package:// URI as is, else relative to the file."""
+    return value if _paths.is_package_uri(value) else path.parent / value
+
+
+def robot_spec(path: Path, value, key: str = "robot") -> tuple[str | Path, dict]:
+    """The :func:`wbqp.load_robot` arguments ``(name_or_path, options)`` for a file's ``robot`` value.
+
+    ``value`` is a robot name, a path (relative to the file at ``path``, or ``package://``), or a
+    mapping with keys :data:`ROBOT_KEYS` (``urdf`` required; ``urdf`` and ``srdf`` relative to the
+    file). Only the shape is checked here (StackFileError naming ``robot.<key>`` and the valid
+    keys); loading checks the rest. Scenario files use the same form.
+    """
+    if isinstance(value, str):
+        if not value:
+            raise StackFileError(path, "robot is empty: a robot name, a path or a mapping {urdf: ...}", key=key)
+        return (value if _is_robot_name(value) else _file_path(path, value)), {}
+    if not isinstance(value, dict):
+        raise StackFileError(path, f"robot is a robot name, a path (relative to this file) or a mapping with keys "
+                             f"{', '.join(ROBOT_KEYS)}; got {_echo(value)}", key=key)
+    for k in value:
+        if k not in ROBOT_KEYS:
+            raise StackFileError(path, f"unknown key; valid keys (closest first): {_valid(k, ROBOT_KEYS)}",
+                                 key=f"{key}.{k}")
+    if "urdf" not in value:
+        raise StackFileError(path, f"a robot mapping needs 'urdf' (the URDF's path, relative to this file); "
+                             f"valid keys: {', '.join(ROBOT_KEYS)}", key=f"{key}.urdf")
+    options: dict = {}
+    for k in ("urdf", "srdf"):
+        if k in value:
+            if not isinstance(value[k], str) or not value[k]:
+                raise StackFileError(path, f"a path (relative to this file) or a package:// URI, got {_echo(value[k])}",
+                                     key=f"{key}.{k}")
+            if k == "srdf":
+                options["srdf"] = _file_path(path, value[k])
+    if "floating" in value:
+        if not isinstance(value["floating"], bool):
+            raise StackFileError(path, f"floating must be true or false, got {_echo(value['floating'])}",
+                                 key=f"{key}.floating")
+        options["floating"] = value["floating"]
+    if "home" in value:
+        home = value["home"]
+        if not (isinstance(home, str) and home) and not (isinstance(home, dict) and home and all(isinstance(j, str) for j in home)) \
+                and not (isinstance(home, list) and home):
+            raise StackFileError(path, "home is an SRDF state name, a mapping {joint: value} or a full configuration "
+                                 f"(a list of numbers); got {_echo(home)}", key=f"{key}.home")
+        options["home"] = home
+    if "locked_joints" in value:
+        locked = value["locked_joints"]
+        if not (isinstance(locked, list) and all(isinstance(j, str) for j in locked)) and \
+                not (isinstance(locked, dict) and all(isinstance(j, str) for j in locked)):
+            raise StackFileError(path, "locked_joints is a list of joint names (locked at the home pose) or a mapping "
+                                 f"{{joint: value}}; got {_echo(locked)}", key=f"{key}.locked_joints")
+        options["locked_joints"] = locked
+    if "ground" in value:
+        ground = value["ground"]
+        if not isinstance(ground, bool) and not (isinstance(ground, str) and ground) and \
+                not (isinstance(ground, list) and ground and all(isinstance(g, str) for g in ground)):
+            raise StackFileError(path, f"ground is true, false, a frame name or a list of frame names; got {_echo(ground)}",
+                                 key=f"{key}.ground")
+        options["ground"] = ground
+    if "contacts" in value:
+        contacts = value["contacts"]
+        if not (isinstance(contacts, dict) and all(isinstance(c, str) for c in contacts)):
+            raise StackFileError(path, "contacts is a mapping {name: {frame: ..., point: ...} or {frame: ..., length: ..., "
+                                 f"width: ...}}; got {_echo(contacts)}", key=f"{key}.contacts")
+        options["contacts"] = contacts
+    return _file_path(path, value["urdf"]), options
+
+
+def load_robot_spec(path: Path, value, key: str = "robot"):
+    """Load the robot that a stack or scenario file's ``robot`` value names (see :func:`robot_spec`).
+
+    A loading error becomes a StackFileError naming the file and ``robot`` (or ``robot.<option>``
+    for a mapping: the option at fault).
+    """
+    from .robot import load_robot
+
+    target, options = robot_spec(path, value, key)
+    try:
+        return load_robot(target, **options)
+    except WbqpError as exc:
+        sub = getattr(exc, "option", None) or "urdf"
+        raise StackFileError(path, str(exc), key=f"{key}.{sub}" if isinstance(value, dict) else key) from None
+
+
+_DAMPING_KEYS = ("damping", "step_limit", "singular_threshold", "singular_damping", "singular_step")
+
+
+def _damping(path, damping, stack: Stack, backend) -> None:
+    """Apply a stack file's ``damping`` mapping (docs/stack-files.md, docs/hqp.md "Damped levels").
+
+    Keys: level numbers, and ``default`` for every level the mapping does not list (without it
+    those levels keep :data:`wbqp.stack.DEFAULT_DAMPING`, the singular-value filter). A value is a
+    constant λ, or a mapping of ``damping`` λ, ``step_limit`` Δ, ``singular_threshold`` ε,
+    ``singular_damping`` λ_max and ``singular_step`` Δ₀, which gives exactly what it lists
+    (:meth:`wbqp.Stack.set_damping`):
+    ``{2: 0}`` makes level 2 exact. Every refusal is a StackFileError with key ``damping``.
+    """
+    from .stack import damping_spec
+
+    if damping is None:
+        return
+    if not isinstance(damping, dict):
+        raise StackFileError(path, "damping is a mapping {level number or default: λ, or {damping: λ, "
+                             "step_limit: Δ, singular_threshold: ε, singular_damping: λ_max, singular_step: Δ₀}}, "
+                             f"got {_echo(damping)}", key="damping")
+
+    def number(v, what, level):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or np.isnan(v):
+            raise StackFileError(path, f"damping of level {_echo(level)}: {what} must be a number, got {_echo(v)}",
+                                 key="damping")
+        return float(v)
+
+    explicit = []
+    for level, spec in damping.items():
+        if isinstance(level, str) and level != "default":
+            raise StackFileError(path, f"damping: {_echo(level)} is not a level; the keys are level numbers "
+                                 f"1..{len(stack.levels)} and default", key="damping")
+        if isinstance(spec, dict):
+            bad = [k for k in spec if k not in _DAMPING_KEYS]
+            if bad:
+                raise StackFileError(path, f"damping of level {_echo(level)}: unknown keys {_echo(bad)}; valid: "
+                                     f"{', '.join(_DAMPING_KEYS)}", key="damping")
+            kwargs = {k: number(spec[k], k, level) for k in _DAMPING_KEYS if k in spec}
+        else:
+            kwargs = {"damping": number(spec, "λ", level)}
+        where = "the default" if level == "default" else f"level {_echo(level)}"
+        try:
+            if level == "default":
+                stack.set_default_damping(**kwargs)
+            else:
+                stack.set_damping(level, **kwargs)
+            explicit.append(damping_spec(**kwargs, where=where))
+        except WbqpError as exc:
+            raise StackFileError(path, f"damping {{{_echo(level)}: {_echo(spec)}}}: {exc}", key="damping") from None
+    if backend is not None and not all(d.exact for d in explicit):
+        from .hqp.backends import damps
+
+        if not damps(backend):
+            raise StackFileError(path, f"backend {backend!r} cannot damp levels; use backend 'default' or 'nullspace', "
+                                 "or give every level listed damping 0", key="damping")
+
+
 def _robot(path, data, robot):
-    from .robot import RobotModel, load_robot
+    from .robot import RobotModel
 
     name = data.get("robot")
     if robot is None:
         if name is None:
             raise StackFileError(path, "no robot: give the file a 'robot' key or pass a RobotModel to load_stack", key="robot")
-        try:
-            return load_robot(name if not str(name).endswith((".yaml", ".urdf")) else path.parent / name)
-        except WbqpError as exc:
-            raise StackFileError(path, str(exc), key="robot") from None
+        return load_robot_spec(path, name)
     if not isinstance(robot, RobotModel):
         raise StackFileError(path, f"robot must be a wbqp.RobotModel, got {type(robot).__name__}")
-    if name is not None and not _same_robot(path, str(name), robot):
-        raise StackFileError(path, f"the file is for robot {name!r} but was given robot {robot.name!r}", key="robot")
+    if name is not None:
+        target, _ = robot_spec(path, name)  # the file's robot key is checked even when a robot is given
+        if not _same_robot(path, target, robot, strict=isinstance(name, dict)):
+            said = name["urdf"] if isinstance(name, dict) else name
+            raise StackFileError(path, f"the file is for robot {_echo(said)} but was given robot {robot.name!r}"
+                                 + (f" ({robot.source})" if robot.source else ""),
+                                 key="robot.urdf" if isinstance(name, dict) else "robot")
     return robot
 
 
-def _same_robot(path: Path, name: str, robot) -> bool:
-    """Whether the file's ``robot`` (a name or a path relative to the file) is ``robot``."""
-    if not name.endswith((".yaml", ".urdf")):
-        return name == robot.name
+def _same_robot(path: Path, target: str | Path, robot, strict: bool = False) -> bool:
+    """Whether the file's robot (``target``, from :func:`robot_spec`: a name, or a path already
+    relative to the file) is ``robot``: by name for a name; for a path (a URDF, a robot.yaml or
+    its folder, a package:// URI), by source file, or (unless ``strict``: a ``robot:`` mapping's
+    ``urdf``) a file or folder named after the robot."""
+    if isinstance(target, str) and not _paths.is_package_uri(target):
+        return target == robot.name
     try:
-        target = (path.parent / name).resolve()
-    except (OSError, ValueError):  # not a usable file name (a NUL byte, too long): not this robot's
+        file = _paths.resolve_package_uri(target) if isinstance(target, str) else Path(target)
+        file = file.resolve()
+    except (OSError, ValueError, WbqpError):  # not a usable file name, an unknown package: not this robot's
         return False
     source = Path(robot.source).resolve() if getattr(robot, "source", None) else None
-    return target == source or target.parent.name == robot.name or target.stem == robot.name
+    # another copy of the same description (the installed robots/ and the checkout's) is named after it
+    return file == source or (not strict and (file.parent.name == robot.name or file.stem == robot.name))
 
 
 def _names(path, items, defs, key: str) -> list[str]:

@@ -4,7 +4,7 @@
 // allocates the workspace), Eigen's heap allocations are forbidden and every other allocation
 // (std::vector growth, new) is counted by the operator new below. The solves then run on
 // different random hierarchies, cold and warm, equality-only and with inequality levels, hard
-// equalities and bounds, damping and step limits; one in seven is smaller (n = 12 in a workspace
+// equalities and bounds, damping, step limits and the singular-value filter; one in seven is smaller (n = 12 in a workspace
 // sized for 20), which the assertions check for blocks written at the workspace's width.
 #include <cstdio>
 #include <cstdlib>
@@ -46,6 +46,8 @@ static void make(Problem& P, std::mt19937& gen, Index n, double bound, bool ineq
     if (mi) { v.C = P.C[k].data(); v.lower = P.lo[k].data(); v.upper = P.hi[k].data(); v.m_in = mi; }
     v.weights = P.w[k].data();
     if (damped && k == 2) { v.damping = 0.1; v.step_limit = 0.5; }
+    // the singular-value filter on the others, ungated and with a high threshold so that it damps often
+    if (damped && k != 2) { v.singular_threshold = 0.3; v.singular_damping = 0.2; v.singular_step = 0.0; }
   }
   P.Ah.resize(2, n);
   for (Index i = 0; i < P.Ah.size(); ++i) P.Ah.data()[i] = nd(gen);

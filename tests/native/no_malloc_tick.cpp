@@ -180,7 +180,8 @@ int main(int argc, char** argv) {
   steering.set_footprint_source(&footprint, {0, 1, 2, 3});
   PostureTask posture_w(nv, nq, actuated_v);
   posture_w.set_mask(masked);
-  SupportPolygon polygon(nv, wheel_frames);
+  // points offset in their frames (a sole's corners are): the offset path allocates nothing either
+  SupportPolygon polygon(nv, wheel_frames, std::vector<Vector3d>(wheel_frames.size(), Vector3d(0.0, 0.0, 0.01)));
   Core wheeled(kin, settings);
   wheeled.add(&rolling, 1, one);
   wheeled.add(&camber, 1, one);

@@ -6,7 +6,9 @@ Static equilibrium of the floating-base dynamics (eq. 3 with q̇ = q̈ = 0) read
 
 g (nv,) the generalised gravity [N, N m], S (n_a × nv) the actuation selection, J_c (k × nv)
 the contact Jacobian (3 rows per point contact, world axes; for a wheel, the rim point at
-the ground, :meth:`wbqp.RobotModel.contact_jacobian`) and λ (k,) the contact forces [N].
+the ground, :meth:`wbqp.RobotModel.contact_jacobian`; for a foot or a sole on a frame,
+:class:`wbqp.constraints.PointContact` / :class:`~wbqp.constraints.SurfaceContact` or a name in
+``robot.contacts``, each of its points: a sole's corners) and λ (k,) the contact forces [N].
 
 ``method="qr"`` (the report's): J_cᵀ = Q R (eq. 9, pivoted Householder QR; the rank l is the
 number of |R_ii| > ``rank_tol``·max(1, |R_00|), default 1e-9). The last n − l columns Q_u
@@ -102,18 +104,26 @@ def _contact_rows(robot, contacts, normal):
     names their origin; PointContacts their point.
     """
     from ..constraints import Contact
+    from ..constraints.frame_contact import FrameContact
+    from ..contacts import ContactGeometry
 
-    if contacts is None or isinstance(contacts, (str, bytes, int, Contact, PointContact)):
+    if contacts is None or isinstance(contacts, (str, bytes, int, Contact, PointContact, FrameContact, ContactGeometry)):
         contacts = [] if contacts is None else [contacts]
     items: list = []  # (wheel name | frame name | PointContact, normal or None)
     for c in contacts:
         if isinstance(c, Contact):
             items.extend((w.wheel, c.normal) for w in c.wheels)
+        elif isinstance(c, (FrameContact, ContactGeometry)) or (isinstance(c, str) and c in robot.contacts):
+            # a contact on a frame: each of its points (a sole's corners) is a point contact
+            g = c.geometry if isinstance(c, FrameContact) else c if isinstance(c, ContactGeometry) else robot.contacts[c]
+            n = _UP if normal is None else normal
+            items.extend((PointContact(g.frame, tuple(float(x) for x in p), tuple(float(x) for x in n)), None)
+                         for p in g.points)
         else:
             items.append((c, None))
     if not items:
         raise InvalidInput("gravity_compensation needs at least one contact (wheel names, leg numbers, frame names, "
-                           "PointContacts or a wbqp.constraints.Contact)")
+                           "robot contact names, PointContacts, a wbqp.constraints.Contact, PointContact or SurfaceContact)")
     default = None if normal is None else _unit(normal, "normal")
     names, rows, normals = [], [], []
     for c, n in items:

@@ -28,6 +28,9 @@ void Core::clear_plan() {
   entries_.clear();
   damping_.clear();
   step_limit_.clear();
+  sv_eps_.clear();
+  sv_lam_.clear();
+  sv_step_.clear();
   planned_ = false;
 }
 
@@ -36,13 +39,20 @@ void Core::add(Term* term, int level, const VectorXd& weight) {
   planned_ = false;
 }
 
-void Core::set_damping(int level, double damping, double step_limit) {
+void Core::set_damping(int level, double damping, double step_limit, double singular_threshold,
+                       double singular_damping, double singular_step) {
   if (static_cast<int>(damping_.size()) <= level) {
     damping_.resize(static_cast<size_t>(level) + 1, 0.0);
     step_limit_.resize(static_cast<size_t>(level) + 1, kInf);
+    sv_eps_.resize(static_cast<size_t>(level) + 1, 0.0);
+    sv_lam_.resize(static_cast<size_t>(level) + 1, 0.0);
+    sv_step_.resize(static_cast<size_t>(level) + 1, 0.0);
   }
   damping_[static_cast<size_t>(level)] = damping;
   step_limit_[static_cast<size_t>(level)] = step_limit;
+  sv_eps_[static_cast<size_t>(level)] = singular_threshold;
+  sv_lam_[static_cast<size_t>(level)] = singular_damping;
+  sv_step_[static_cast<size_t>(level)] = singular_step;
   planned_ = false;
 }
 
@@ -61,6 +71,7 @@ void Core::allocate() {
     g.m_eq = g.m_in = 0;
     g.damping = 0.0;
     g.step_limit = kInf;
+    g.singular_threshold = g.singular_damping = g.singular_step = 0.0;
   }
   for (Entry& en : entries_) {
     en.m_eq = en.term->A.rows();
@@ -81,6 +92,9 @@ void Core::allocate() {
     if (k > 0 && k < damping_.size()) {
       g.damping = damping_[k];
       g.step_limit = step_limit_[k];
+      g.singular_threshold = sv_eps_[k];
+      g.singular_damping = sv_lam_[k];
+      g.singular_step = sv_step_[k];
     }
   }
   views_.clear();
@@ -99,6 +113,9 @@ void Core::allocate() {
     v.weights = g.w.data();
     v.damping = g.damping;
     v.step_limit = g.step_limit;
+    v.singular_threshold = g.singular_threshold;
+    v.singular_damping = g.singular_damping;
+    v.singular_step = g.singular_step;
     views_.push_back(v);
     numbers_.push_back(static_cast<int>(k));
   }

@@ -39,7 +39,9 @@ class Core {
   void clear_plan();
   /// `term` at stack level `level` (1-based; 0 = hard) with `weight` (1 entry: a scalar, else one per row).
   void add(Term* term, int level, const VectorXd& weight);
-  void set_damping(int level, double damping, double step_limit);  // level ≥ 1
+  /// Level `level`'s damping (≥ 1; the meaning of each parameter: LevelView in hqp.hpp).
+  void set_damping(int level, double damping, double step_limit, double singular_threshold = 0.0,
+                   double singular_damping = 0.0, double singular_step = 0.0);
 
   // ---------------------------------------------------------------- the tick
   /// One tick at q (nq) and time t [s] with step dt [s]: writes x (nv) and q_next (nq).
@@ -64,7 +66,7 @@ class Core {
   struct Group {  // one level's (or the hard rows') buffers
     RowMatrixXd E, C;
     VectorXd e, lo, hi, w;
-    double damping = 0.0, step_limit = kInf;
+    double damping = 0.0, step_limit = kInf, singular_threshold = 0.0, singular_damping = 0.0, singular_step = 0.0;
     Index m_eq = 0, m_in = 0;
   };
   bool layout_changed() const;
@@ -76,7 +78,7 @@ class Core {
   HierarchySolver solver_;
   std::vector<Entry> entries_;  // by level (hard first), in the plan's order within a level
   std::vector<Group> groups_;   // index 0: hard; k: stack level k
-  std::vector<double> damping_, step_limit_;  // by stack level (index 0 unused)
+  std::vector<double> damping_, step_limit_, sv_eps_, sv_lam_, sv_step_;  // by stack level (index 0 unused)
   std::vector<LevelView> views_;
   std::vector<int> numbers_;
   LevelView hard_view_;

@@ -272,6 +272,46 @@ void LeastSquares::min_norm(const Eigen::Ref<const MatrixXd>& B, const Eigen::Re
   expand(u.head(qr.rank), z);
 }
 
+// ------------------------------------------------------------------ smallest_singular_value
+double smallest_singular_value(const double* R, Index ld, Index k, double* a, double* b) {
+  if (k == 0) return kInf;
+  auto at = [R, ld](Index i, Index j) { return R[i + j * ld]; };
+  // v ← v/‖v‖; returns ‖v‖, or −1 when it is zero or not finite (a solve overflowed: R is singular)
+  auto normalize = [k](double* v) {
+    double sq = 0.0;
+    for (Index i = 0; i < k; ++i) sq += v[i] * v[i];
+    const double nrm = std::sqrt(sq);
+    if (!(nrm > 0.0) || !std::isfinite(nrm)) return -1.0;
+    for (Index i = 0; i < k; ++i) v[i] /= nrm;
+    return nrm;
+  };
+  // LINPACK's start: Rᵀa = e, e_j = ±1 of the sign that makes |a_j| = (1 + |Σ_{i<j} R_ij a_i|)/|R_jj|
+  for (Index j = 0; j < k; ++j) {
+    double t = 0.0;
+    for (Index i = 0; i < j; ++i) t += at(i, j) * a[i];
+    a[j] = ((t >= 0.0 ? -1.0 : 1.0) - t) / at(j, j);
+  }
+  if (normalize(a) < 0.0) return 0.0;
+  // two steps of inverse iteration: b = R⁻¹a, a = R⁻ᵀb; every ratio is a lower bound on ‖R⁻¹‖ = 1/σ_min
+  double est = 0.0;
+  for (int it = 0; it < 2; ++it) {
+    for (Index j = k - 1; j >= 0; --j) {
+      double t = a[j];
+      for (Index i = j + 1; i < k; ++i) t -= at(j, i) * b[i];
+      b[j] = t / at(j, j);
+    }
+    if (normalize(b) < 0.0) return 0.0;
+    for (Index j = 0; j < k; ++j) {
+      double t = b[j];
+      for (Index i = 0; i < j; ++i) t -= at(i, j) * a[i];
+      a[j] = t / at(j, j);
+    }
+    est = normalize(a);
+    if (est < 0.0) return 0.0;
+  }
+  return 1.0 / est;
+}
+
 // ------------------------------------------------------------------ WorkingSetQR
 void WorkingSetQR::reserve(Index max_vars, Index max_k) {
   grow(Q, max_vars, max_vars);
@@ -361,6 +401,8 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(ah_norm_, cap_hard_eq_ + 1);
   grow(x0_, N);
   grow(xfull_, N);
+  grow(sv_a_, std::max(me, N) + 1);
+  grow(sv_b_, std::max(me, N) + 1);
   grow(xtry_, N);
   grow(zx_, std::max(N, nc));
   grow(Z_, N, N);
@@ -405,6 +447,10 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   level_eqn_.reserve(levels.size() + 1);
   damping_.reserve(levels.size() + 1);
   step_limit_.reserve(levels.size() + 1);
+  sv_eps_.reserve(levels.size() + 1);
+  sv_lam_.reserve(levels.size() + 1);
+  sv_step_.reserve(levels.size() + 1);
+  row_scale_.reserve(levels.size() + 1);
   careful_.reserve(levels.size() + 1);
   lookup_.reserve(cap_rows_ + 1);
   own_.reserve(cap_rows_ + 1);
@@ -465,6 +511,10 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
   level_eqn_.clear();
   damping_.clear();
   step_limit_.clear();
+  sv_eps_.clear();
+  sv_lam_.clear();
+  sv_step_.clear();
+  row_scale_.clear();
   careful_.clear();
   Index eq = 0;
   for (size_t k = 0; k < levels.size(); ++k) {
@@ -475,7 +525,7 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
     level_eq0_.push_back(eq);
     level_eqn_.push_back(l.m_eq);
     // the span of the level's row norms in cost units (its damping counts as rows of norm λ)
-    double lo = l.damping > 0.0 ? l.damping : kInf, hi = l.damping;
+    double lo = l.damping > 0.0 ? l.damping : kInf, hi = l.damping, scale = 0.0;
     for (Index i = 0; i < l.m_eq; ++i, ++eq) {
       const double w = l.weights ? l.weights[i] : 1.0;
       Eigen::Map<const VectorXd> a(l.A + i * n, n);
@@ -483,9 +533,14 @@ void HierarchySolver::load(Index n, const LevelView& hard, const std::vector<Lev
       beq_[eq] = w * l.b[i];
       const double nrm = std::abs(w) * a.norm();
       if (nrm > 0.0) lo = std::min(lo, nrm), hi = std::max(hi, nrm);
+      scale = std::max(scale, nrm);
     }
     damping_.push_back(l.damping);
     step_limit_.push_back(l.step_limit);
+    sv_eps_.push_back(l.singular_threshold);
+    sv_lam_.push_back(l.singular_damping);
+    sv_step_.push_back(l.singular_step);
+    row_scale_.push_back(scale);  // s: the filter's scale, in the full space (a projection only shrinks rows)
     for (Index i = level_row0_.back(); i < n_rows_; ++i)
       if (rows_[i].weight > 0.0) lo = std::min(lo, rows_[i].weight), hi = std::max(hi, rows_[i].weight);
     careful_.push_back(hi > kGradedSpan * lo);
@@ -644,6 +699,14 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   out.x.resize(n);
   out.partial.resize(n);  // sized with x: a failed level's partial solution allocates nothing either
   out.costs.resize(p);
+  out.damping.resize(p);
+  out.conditioning.resize(p);
+  out.exact_step.resize(p);
+  out.damping.setZero();
+  out.conditioning.setConstant(std::numeric_limits<double>::quiet_NaN());
+  out.exact_step.setConstant(std::numeric_limits<double>::quiet_NaN());
+  out.filtered = false;
+  for (int k = 0; k < p; ++k) out.filtered = out.filtered || (sv_eps_[k] > 0.0 && sv_lam_[k] > 0.0);
   auto x0 = x0_.head(n);
   x0.setZero();
   r_ = n;
@@ -719,7 +782,29 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       c_.head(rows).noalias() -= Aeq_.block(e0, 0, rows, n) * x0;
       ls_.factor(M_.topLeftCorner(rows, r_), s_.rank_tol, block_ends_.data());
       if (ls_.qr.rank == rows) {
+        // the filter: block j's diagonal block of R factors level j in the nullspace of the levels
+        // before it (rank == rows), as the cascade would; a level it damps ends the prefix before it
         ls_.solve_row_space(c_.head(rows), u_.head(rows));
+        int allowed = k;
+        bool have_zx = false;
+        const Index ld = ls_.qr.a.rows();
+        for (int j = 0; j < k; ++j) {
+          const Index s0 = j ? block_ends_[j - 1] : 0, mj = level_eqn_[j];
+          double lam_f = filter_damping(j, ls_.qr.a.data() + s0 + s0 * ld, ld, mj, out);
+          if (lam_f > 0.0 && sv_step_[j] > 0.0) {  // the gate: level j's exact step, x₀'s part included
+            if (!have_zx) {
+              free_coords(x0, zx_.head(r_));
+              ls_.qr.apply_qt(zx_.head(r_));
+              have_zx = true;
+            }
+            // independent rows: the row-space coordinates are R's, the weak direction sv_a_
+            lam_f = filter_gate(j, std::abs(sv_a_.head(mj).dot(zx_.segment(s0, mj) + u_.segment(s0, mj))), lam_f, out);
+          }
+          if (lam_f > 0.0) {
+            allowed = j;
+            break;
+          }
+        }
         // the levels 1..j's point, if it keeps 𝓘 and their step limits
         auto prefix_holds = [&](int j) {
           const Index sj = block_ends_[j - 1];
@@ -734,10 +819,11 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
           return feasible_rows(xtry_.head(n), kAnyOwner, 1);
         };
         int done = 0;
-        if (prefix_holds(k)) {
+        if (allowed == k && prefix_holds(k)) {
           done = k;
         } else {
-          while (done + 1 < k && prefix_holds(done + 1)) ++done;
+          const int top = allowed == k ? k - 1 : allowed;  // the longest prefix still to try
+          while (done < top && prefix_holds(done + 1)) ++done;
           if (done) prefix_holds(done);  // xtry_ ← its point
         }
         if (done) {
@@ -761,6 +847,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
     double lam = damping_[k];
     bool fills_free = false;  // M has full column rank: the level leaves no free coordinate
     bool damped_ls = false;   // the least-squares step was damped (zx_: Zᵀx₀ in the basis of M's QR)
+    double lam_f = -1.0;      // the filter's λ_f once estimated (−1: not yet)
     z_.head(r_).setZero();
     if (me) {
       to_free(Aeq_.block(e0, 0, me, n), M_.topLeftCorner(me, r_));
@@ -781,13 +868,26 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
         // every free coordinate (nothing is left below it), by one QR of M
         PivotedQR& qr = ls_.qr2;
         qr.compute(M_.topLeftCorner(me, r_), rows_first ? 0.0 : s_.rank_tol, true);
+        // σ(M) = σ(R): a level the filter damps takes the damped path below instead
         if (qr.rank == r_) {
-          fills_free = true;
-          k_rank = r_;
+          lam_f = filter_damping(k, qr.a.data(), qr.a.rows(), r_, out);
           v_.head(me) = c_.head(me);
           qr.apply_qt(v_.head(me));
           qr.a.topLeftCorner(r_, r_).triangularView<Eigen::Upper>().solveInPlace(v_.head(r_));
           for (Index j = 0; j < r_; ++j) z_[qr.perm[j]] = v_[j];
+          if (lam_f > 0.0 && sv_step_[k] > 0.0) {
+            // the level fixes every free coordinate: its step is Zᵀx₀ + z, and M's weak direction P sv_b_
+            free_coords(x0, zx_.head(r_));
+            double weak = 0.0;
+            for (Index j = 0; j < r_; ++j) weak += sv_b_[j] * (zx_[qr.perm[j]] + z_[qr.perm[j]]);
+            lam_f = filter_gate(k, std::abs(weak), lam_f, out);
+          }
+          if (lam_f == 0.0) {
+            fills_free = true;
+            k_rank = r_;
+          } else {
+            z_.head(r_).setZero();
+          }
         }
       }
       if (!rows_first && !fills_free) {
@@ -796,18 +896,41 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       }
       if (k_rank && !fills_free) {
         ls_.solve_row_space(c_.head(me), u_.head(k_rank));
-        if (damping_[k] > 0.0 || step_limit_[k] < kInf) {
-          // damping and limit act on the level's component of the whole x (x₀'s included)
+        // damping and limit act on the level's component of the whole x (x₀'s included): off_
+        bool have_off = false;
+        auto level_offset = [&]() {
+          if (have_off) return;
           free_coords(x0, zx_.head(r_));
           ls_.qr.apply_qt(zx_.head(r_));
           off_.head(k_rank) = zx_.head(k_rank);
+          have_off = true;
+        };
+        if (lam_f < 0.0) {  // from the triangular factor solve_row_space used: R[:k] (independent rows) or R̃
+          const PivotedQR& f = k_rank == me ? ls_.qr : ls_.qr2;
+          lam_f = filter_damping(k, f.a.data(), f.a.rows(), k_rank, out);
+          if (lam_f > 0.0 && sv_step_[k] > 0.0) {
+            // the weak direction in the row-space coordinates u: sv_a_ for R (independent rows), else
+            // P₂ sv_b_ for R̃ (R[:k]ᵀ P₂ = Q₂ R̃, u = P₂ w: R̃ maps w to the rows)
+            level_offset();
+            double weak = 0.0;
+            if (k_rank == me) {
+              weak = sv_a_.head(k_rank).dot(off_.head(k_rank) + u_.head(k_rank));
+            } else {
+              for (Index j = 0; j < k_rank; ++j) weak += sv_b_[j] * (off_[ls_.qr2.perm[j]] + u_[ls_.qr2.perm[j]]);
+            }
+            lam_f = filter_gate(k, std::abs(weak), lam_f, out);
+          }
+        }
+        if (lam_f > 0.0) lam = std::hypot(damping_[k], lam_f);  // the two penalties add
+        if (lam > 0.0 || step_limit_[k] < kInf) {
+          level_offset();
           const double radius = step_limit_[k];
-          if (damping_[k] > 0.0 || (off_.head(k_rank) + u_.head(k_rank)).squaredNorm() > radius * radius) {
+          if (lam > 0.0 || (off_.head(k_rank) + u_.head(k_rank)).squaredNorm() > radius * radius) {
             // Pᵀc + R[:k]ᵀ s: the right-hand side for u_total = s + u
             for (Index j = 0; j < me; ++j) v_[j] = c_[ls_.qr.perm[j]];
             v_.head(me).noalias() +=
                 ls_.qr.a.topLeftCorner(k_rank, me).triangularView<Eigen::Upper>().transpose() * off_.head(k_rank);
-            lam = ls_.solve_damped(v_.head(me), damping_[k], radius, u_.head(k_rank));
+            lam = ls_.solve_damped(v_.head(me), lam, radius, u_.head(k_rank));
             u_.head(k_rank) -= off_.head(k_rank);
             damped_ls = true;
           }
@@ -836,6 +959,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       x0 = xtry_.head(n);
       for (Index i = r0; i < r0 + mi_all; ++i)
         if (rows_[i].state == 0) rows_[i].state = 1;
+      out.damping[k] = damped_ls ? lam : 0.0;
       if (fills_free)
         r_ = 0;
       else if (k_rank)
@@ -854,6 +978,7 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
       return;
     }
     add_free_step(w_.head(r_), x0);
+    out.damping[k] = me && k_rank ? lam : 0.0;
     TRACE("after level %d QP: hard violation %.3e, r %ld\n", k, hard_violation(x0), (long)r_);
     // freeze: the equality residual, and the rows violated at the optimum keep their value
     Index nf = 0;
@@ -911,6 +1036,25 @@ void HierarchySolver::solve_levels(Index n, const LevelView& hard, const std::ve
   for (int j = 0; j < p; ++j) out.costs[j] = level_cost(j, out.x);
   out.hard_violation = hard_violation(out.x);
   out.least_squares = out.qp_levels == 0;  // phase 1 and the final step count too
+}
+
+double HierarchySolver::filter_gate(int k, double step, double lam_f, Result& out) {
+  // a weak direction that is not finite comes from an R the estimate found singular (σ̂ = 0): its
+  // step is unbounded, and the gate is open
+  if (!std::isfinite(step)) step = kInf;
+  out.exact_step[k] = step;
+  const double t = sv_step_[k] / step;
+  return t < 1.0 ? lam_f * std::sqrt(1.0 - t * t) : 0.0;
+}
+
+double HierarchySolver::filter_damping(int k, const double* R, Index ld, Index size, Result& out) {
+  const double eps = sv_eps_[k], lam_max = sv_lam_[k], scale = row_scale_[k];
+  if (!(eps > 0.0 && lam_max > 0.0 && scale > 0.0) || size == 0) return 0.0;
+  const double ratio = smallest_singular_value(R, ld, size, sv_a_.data(), sv_b_.data()) / scale;
+  out.conditioning[k] = ratio;
+  if (!(ratio < eps)) return 0.0;
+  const double t = ratio / eps;
+  return lam_max * scale * std::sqrt(1.0 - t * t);
 }
 
 // A level whose rows span from 1e8 down to 1e-8 has directions below rank_tol of its largest

@@ -1,7 +1,8 @@
 // wbqp native core: the strict-priority hierarchy solver (backend "native").
 //
 // Levels k = 1..p, level 1 highest. Level k has equality rows A x ≈ b and inequality rows
-// l ≤ C x ≤ u with per-row weights, a damping λ ≥ 0 and a step limit Δ > 0. Hard rows
+// l ≤ C x ≤ u with per-row weights, a damping λ ≥ 0, a step limit Δ > 0 and the parameters of
+// the singular-value filter (LevelView; docs/hqp.md, "Damped levels"). Hard rows
 // (equalities and l ≤ G x ≤ u) hold at every level. Level k minimises
 //
 //     f_k(x) = ½‖W (A x − b)‖² + ½‖W' v(x)‖²,  v(x) = max(0, l − C x) + max(0, C x − u),
@@ -57,7 +58,26 @@ struct LevelView {
   const double* weights = nullptr;
   double damping = 0.0;     // λ, units of x
   double step_limit = kInf; // Δ, units of x
+  // the singular-value filter (docs/hqp.md, "Damped levels"): with s the level's largest weighted
+  // equality row norm, σ̂ the estimate of its smallest singular value in the free coordinates
+  // (smallest_singular_value) and z_w the component of its exact step (of the whole x, as for the
+  // step limit) along the weak direction that estimate found, the level is damped by
+  //     λ_f = λ_max·s·√(1 − (σ̂/(ε s))²)·√(1 − (Δ₀/|z_w|)²)   when σ̂ < ε s and |z_w| > Δ₀,
+  // else not at all. ε = singular_threshold, λ_max = singular_damping (dimensionless; either 0:
+  // off), Δ₀ = singular_step (units of x; 0: no gate). λ_f adds to the constant damping:
+  // λ² = damping² + λ_f², and a step limit may raise it further.
+  double singular_threshold = 0.0;
+  double singular_damping = 0.0;
+  double singular_step = 0.0;
 };
+
+/// An upper bound σ̂ ≥ σ_min on the smallest singular value of the upper-triangular R (k × k,
+/// column-major, leading dimension ld): LINPACK's estimate (Rᵀy = e, each e_j = ±1 chosen to grow
+/// y) refined by two steps of inverse iteration on (RᵀR)⁻¹, i.e. five triangular solves, O(k²).
+/// Deterministic; 0 when R is numerically singular (a solve overflows), +inf for k = 0.
+/// `a`, `b`: k entries each, written: on return (σ̂ > 0) the unit vectors of the last iteration,
+/// a ≈ the left singular vector of σ_min (R = U Σ Vᵀ: U's column) and b ≈ the right one (V's).
+double smallest_singular_value(const double* R, Index ld, Index k, double* a, double* b);
 
 struct Settings {
   double rank_tol = 1e-9;        // |R_ii| ≤ rank_tol·|R_00|: dependent
@@ -75,6 +95,10 @@ struct Result {
   VectorXd x;               // (n,)
   VectorXd partial;         // the solution through failed_level − 1 (valid when code == kLevelFailed)
   VectorXd costs;           // (p,) f_k(x)
+  VectorXd damping;         // (p,) the λ each level was solved with (0: exact; constant, filter and step limit)
+  VectorXd conditioning;    // (p,) σ̂/s of each level the filter looked at (NaN: not estimated)
+  VectorXd exact_step;      // (p,) |z_w| of each level the filter's gate looked at (NaN: not computed)
+  bool filtered = false;    // some level has the singular-value filter on
   double hard_violation = 0.0;  // max raw violation of the hard rows at x
   int iterations = 0;       // active-set iterations, all levels
   int qp_levels = 0;        // levels (and the final step) that needed the active set
@@ -205,6 +229,12 @@ class HierarchySolver {
   bool level_qp(int level, Index me, double lam, Index k_rank, bool m_factored, Result& out);
   void eqp_step(Index nvar, Index nk, bool nullspace_only = false);  // nullspace_only: see hqp.cpp
   bool graded_pays(Index me);
+  // The filter's λ_f of level k from the upper-triangular factor R (size × size, leading dimension
+  // ld) of its rows in the free coordinates; records σ̂/s in out.conditioning. 0 when the filter is
+  // off or σ̂ ≥ ε s.
+  double filter_damping(int k, const double* R, Index ld, Index size, Result& out);
+  // λ_f gated by |z_w| = `step` (units of x), level k's exact step along its weak direction; records it
+  double filter_gate(int k, double step, double lam_f, Result& out);
   void residual(Index nk, Index nvar, const Eigen::Ref<const VectorXd>& w, Eigen::Ref<VectorXd> r);
   double level_cost(int level, const Eigen::Ref<const VectorXd>& x);
   double hard_violation(const Eigen::Ref<const VectorXd>& x) const;
@@ -223,6 +253,7 @@ class HierarchySolver {
   std::vector<Index> level_eq0_, level_eqn_;
   std::vector<Index> block_ends_;  // the merged prefix's level boundaries (rows)
   std::vector<double> damping_, step_limit_;
+  std::vector<double> sv_eps_, sv_lam_, sv_step_, row_scale_;  // per level: the filter's ε, λ_max, Δ₀ and s
   std::vector<char> careful_;  // per level: its rows span more than kGradedSpan
   bool hard_zero_infeasible_ = false;
   LevelView raw_hard_;         // the caller's hard rows, for the raw violation
@@ -262,6 +293,7 @@ class HierarchySolver {
   WorkingSetQR wqr_;           // of G_Wᵀ, updated
   VectorXd res_, v_, tmp_, tmp2_;
   VectorXd xfull_;             // a damped level's point with its free part outside M's row space at zero
+  VectorXd sv_a_, sv_b_;       // smallest_singular_value's scratch
   std::vector<long double> acc_;  // the residual's long-double sums
   LeastSquares eq_ls_;
   PivotedQR kqr_;              // M's rows compressed to r (level_qp)

@@ -85,10 +85,13 @@ const double* vector(Buffers& bufs, nb::handle h, Index size, const char* what) 
   return data;
 }
 
-// (A, b, C, lower, upper, weights, damping, step_limit): arrays float64, C-contiguous, or None
+// (A, b, C, lower, upper, weights, damping, step_limit[, singular_threshold, singular_damping,
+// singular_step]): arrays float64, C-contiguous, or None; the filter is off when its numbers are left out
 void fill(Buffers& bufs, wbqp::LevelView& v, nb::handle level, Index n) {
   nb::tuple t = nb::borrow<nb::tuple>(level);
-  if (t.size() != 8) throw nb::value_error("a level is (A, b, C, lower, upper, weights, damping, step_limit)");
+  if (t.size() != 8 && t.size() != 11)
+    throw nb::value_error("a level is (A, b, C, lower, upper, weights, damping, step_limit[, singular_threshold, "
+                          "singular_damping, singular_step])");
   v.A = matrix(bufs, t[0], n, &v.m_eq, "A must have n columns");
   v.b = vector(bufs, t[1], v.m_eq, "b must have A's rows");
   v.C = matrix(bufs, t[2], n, &v.m_in, "C must have n columns");
@@ -97,6 +100,11 @@ void fill(Buffers& bufs, wbqp::LevelView& v, nb::handle level, Index n) {
   v.weights = vector(bufs, t[5], v.m_eq + v.m_in, "weights must have one entry per row");
   v.damping = nb::cast<double>(t[6]);
   v.step_limit = nb::cast<double>(t[7]);
+  if (t.size() == 11) {
+    v.singular_threshold = nb::cast<double>(t[8]);
+    v.singular_damping = nb::cast<double>(t[9]);
+    v.singular_step = nb::cast<double>(t[10]);
+  }
 }
 
 struct Solver {
@@ -136,6 +144,11 @@ struct Solver {
     info["minimum_norm"] = result.minimum_norm;
     info["path"] = result.least_squares ? "least-squares" : "active-set";
     info["costs"] = to_numpy(result.costs);
+    info["damping"] = to_numpy(result.damping);
+    if (result.filtered) {  // only then are they estimated (each array costs about a µs)
+      info["conditioning"] = to_numpy(result.conditioning);
+      info["exact_step"] = to_numpy(result.exact_step);
+    }
     info["hard_violation"] = result.hard_violation;
     info["cold_retry"] = result.cold_retry;
     info["checked"] = true;
@@ -179,6 +192,11 @@ nb::dict core_info(const wbqp::Core& core) {
   info["minimum_norm"] = r.minimum_norm;
   info["path"] = r.least_squares ? "least-squares" : "active-set";
   info["costs"] = to_numpy(r.costs);
+  info["damping"] = to_numpy(r.damping);
+  if (r.filtered) {
+    info["conditioning"] = to_numpy(r.conditioning);
+    info["exact_step"] = to_numpy(r.exact_step);
+  }
   info["hard_violation"] = r.hard_violation;
   info["cold_retry"] = r.cold_retry;
   info["failed_level"] = r.failed_level;
@@ -328,7 +346,10 @@ void bind_tick(nb::module_& m) {
         return t.has_target() ? nb::cast(VectorXd(t.target())) : nb::none();
       });
   nb::class_<SupportPolygon, Term>(m, "SupportPolygon")
-      .def(nb::init<Index, const IndexVector&>(), nb::arg("nv"), nb::arg("frames"))
+      .def(nb::init<Index, const IndexVector&, const std::vector<Vector3d>&>(), nb::arg("nv"), nb::arg("frames"),
+           nb::arg("offsets"))
+      .def("set_points", &SupportPolygon::set_points, nb::arg("frames"), nb::arg("offsets"))
+      .def_prop_ro("points", [](const SupportPolygon& t) { return Points(t.points()); })
       .def("set_gain", &SupportPolygon::set_gain)
       .def("set_margin", &SupportPolygon::set_margin)
       .def_prop_ro("value", [](const SupportPolygon& t) { return VectorXd(t.value()); })

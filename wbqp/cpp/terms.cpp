@@ -400,16 +400,28 @@ void WheelFootprintTask::evaluate(Kinematics& kin) {
 }
 
 // ------------------------------------------------------------------ SupportPolygon (§2.5)
-SupportPolygon::SupportPolygon(Index nv, const IndexVector& frames)
-    : frames_(frames), pts_(static_cast<Index>(frames.size()), 2), Jw_(frames.size(), Matrix6Xd(6, nv)) {
+SupportPolygon::SupportPolygon(Index nv, const IndexVector& frames, const std::vector<Vector3d>& offsets) : nv_(nv) {
   A.resize(0, 0);
   b.resize(0);
+  set_points(frames, offsets);
+}
+
+void SupportPolygon::set_points(const IndexVector& frames, const std::vector<Vector3d>& offsets) {
+  frames_ = frames;
+  offsets_ = offsets;
+  offsets_.resize(frames.size(), Vector3d::Zero());
+  pts_.resize(static_cast<Index>(frames.size()), 2);
+  Jw_.assign(frames.size(), Matrix6Xd(6, nv_));
+  order_.clear();
+  computed = false;
 }
 
 bool SupportPolygon::hull(const Eigen::Matrix<double, Eigen::Dynamic, 2>& pts, std::vector<Index>& order) {
   // Andrew's monotone chain: the points by (x, y), the lower then the upper chain, counter-clockwise,
   // collinear points left out (written here: a hull of a few wheels needs no library)
   const Index m = pts.rows();
+  order.clear();
+  if (m < 3) return false;  // no polygon (a lifted foot can leave fewer points)
   std::vector<Index> idx(static_cast<size_t>(m));
   for (Index i = 0; i < m; ++i) idx[static_cast<size_t>(i)] = i;
   std::sort(idx.begin(), idx.end(), [&](Index a, Index b) {
@@ -418,7 +430,6 @@ bool SupportPolygon::hull(const Eigen::Matrix<double, Eigen::Dynamic, 2>& pts, s
   auto cross = [&](Index o, Index a, Index b) {
     return (pts(a, 0) - pts(o, 0)) * (pts(b, 1) - pts(o, 1)) - (pts(a, 1) - pts(o, 1)) * (pts(b, 0) - pts(o, 0));
   };
-  order.clear();
   for (int pass = 0; pass < 2; ++pass) {
     const size_t start = order.size();
     for (size_t s = 0; s < idx.size(); ++s) {
@@ -449,7 +460,10 @@ bool SupportPolygon::order_holds() const {
 
 void SupportPolygon::compute(Kinematics& kin, double, double) {
   failure.clear();
-  for (size_t i = 0; i < frames_.size(); ++i) pts_.row(static_cast<Index>(i)) = kin.translation(frames_[i]).head<2>();
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    const Vector3d p = kin.translation(frames_[i]) + kin.rotation(frames_[i]) * offsets_[i];
+    pts_.row(static_cast<Index>(i)) = p.head<2>().transpose();
+  }
   if (order_.empty() || !order_holds()) {
     if (!hull(pts_, order_)) {
       order_.clear();
@@ -457,8 +471,12 @@ void SupportPolygon::compute(Kinematics& kin, double, double) {
       return;
     }
   }
-  const Index k = static_cast<Index>(order_.size()), nv = static_cast<Index>(Jw_[0].cols());
-  for (size_t i = 0; i < frames_.size(); ++i) kin.frame_jacobian(frames_[i], Jw_[i]);
+  const Index k = static_cast<Index>(order_.size()), nv = nv_;
+  for (size_t i = 0; i < frames_.size(); ++i) {  // the points' J_v = J_v,o − [R·offset]× J_ω (world axes)
+    kin.frame_jacobian(frames_[i], Jw_[i]);
+    if (!offsets_[i].isZero(0.0))
+      Jw_[i].topRows<3>().noalias() -= skew(kin.rotation(frames_[i]) * offsets_[i]) * Jw_[i].bottomRows<3>();
+  }
   const Eigen::Vector2d c = kin.com().head<2>();
   const auto Jc = kin.com_jacobian().topRows<2>();
   if (C.rows() != k) {

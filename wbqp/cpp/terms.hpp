@@ -282,26 +282,34 @@ class WheelFootprintTask : public Task {
 /// The CoM's ground projection inside the support polygon shrunk by a margin (report §2.5):
 /// per counter-clockwise hull edge e (from a to b, outward unit normal n_e) the row
 /// ∂g_e/∂q q̇ ≤ K (−margin − g_e), g_e = n_eᵀ(c − a) [m] (wbqp/constraints/support_polygon.py).
+/// The polygon's points are points fixed in frames: p_i = o_i + R_i·offset_i (a wheel centre:
+/// offset 0; a sole's corners: their offsets in the sole's frame).
 class SupportPolygon : public Term {
  public:
-  SupportPolygon(Index nv, const IndexVector& frames);
+  SupportPolygon(Index nv, const IndexVector& frames, const std::vector<Vector3d>& offsets);
+  /// A new point set (one offset [m, frame axes] per frame entry): the hull is recomputed at the next tick.
+  void set_points(const IndexVector& frames, const std::vector<Vector3d>& offsets);
   void set_gain(double k) { gain_ = k; }
   void set_margin(double m) { margin_ = m; }
   double max_gain() const override { return gain_; }
   void compute(Kinematics& kin, double dt, double t) override;
   const VectorXd& value() const { return value_; }
   const std::vector<Index>& order() const { return order_; }  // hull vertices, counter-clockwise
+  /// The points' (x, y) [m, world] at the last tick.
+  const Eigen::Matrix<double, Eigen::Dynamic, 2>& points() const { return pts_; }
   /// The hull of the points (xy), counter-clockwise (Andrew's monotone chain); false if they are collinear.
   static bool hull(const Eigen::Matrix<double, Eigen::Dynamic, 2>& pts, std::vector<Index>& order);
 
  private:
   bool order_holds() const;
   IndexVector frames_;
+  std::vector<Vector3d> offsets_;
   double gain_ = 20.0, margin_ = 0.05;
   std::vector<Index> order_;
   Eigen::Matrix<double, Eigen::Dynamic, 2> pts_;
   VectorXd value_;
   std::vector<Matrix6Xd> Jw_;
+  Index nv_;
 };
 
 /// Each wheel's heading to its ICR steering angle (report §3.2, eq. 26–29): the rows

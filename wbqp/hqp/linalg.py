@@ -103,7 +103,7 @@ def polish_active_set(K, d, G, lo, hi, y, rank_tol: float = RANK_TOL, active=Non
 
 
 def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_TOL, damping=None,
-                        step_limit=None) -> np.ndarray:
+                        step_limit=None, singular=None) -> np.ndarray:
     """The minimum-norm lexicographic least-squares x (n,) of stacked equality levels.
 
     ``B`` (m, n) stacks the levels' (weighted) rows, level 1 first, ``c`` (m,) their
@@ -130,21 +130,27 @@ def lexicographic_lstsq(B: np.ndarray, c: np.ndarray, sizes, tol: float = RANK_T
     level, inf for none): level k minimises ‖B_k x − c_k‖² + λ²‖z‖² over the component z of
     its step in its own row space (the coordinates it fixes), so the levels below keep its
     nullspace; λ is raised above the given one when that is needed for ‖z‖ ≤ Δ (the
-    Levenberg–Marquardt trust region, :func:`_damped`).
+    Levenberg–Marquardt trust region, :func:`_damped`). ``singular`` (optional, one
+    (s, ε, λ_max, Δ₀) per level): the singular-value filter (:func:`filter_damping`) adds its λ_f
+    (λ² = λ_given² + λ_f²); a filtered level is not merged into the prefix, which a level damped
+    by the filter must not be.
     """
     n = B.shape[1]
     lams = [0.0] * len(sizes) if damping is None else [float(v) for v in damping]
     radii = [np.inf] * len(sizes) if step_limit is None else [float(v) for v in step_limit]
-    blocks = [(int(m), lam, rad) for m, lam, rad in zip(sizes, lams, radii) if m]
+    filt = [(0.0, 0.0, 0.0, 0.0)] * len(sizes) if singular is None else [tuple(map(float, v)) for v in singular]
+    blocks = [(int(m), lam, rad, f) for m, lam, rad, f in zip(sizes, lams, radii, filt) if m]
     k, total, radius = 0, 0, np.inf
-    while k < len(blocks) and blocks[k][1] == 0.0 and total + blocks[k][0] <= n:
+    while k < len(blocks) and blocks[k][1] == 0.0 and not (blocks[k][3][1] > 0.0 and blocks[k][3][2] > 0.0) \
+            and total + blocks[k][0] <= n:
         total += blocks[k][0]
         radius = min(radius, blocks[k][2])
         k += 1
     if k > 1:
         # a step limit in the prefix: its level's step is one orthogonal part of the prefix's
         # step, so the merged solve is exact when that whole step is within the limit
-        y = _lexicographic(B, c, [(total, 0.0, np.inf), *blocks[k:]], tol, first_exact=True, first_radius=radius)
+        y = _lexicographic(B, c, [(total, 0.0, np.inf, (0.0, 0.0, 0.0, 0.0)), *blocks[k:]], tol, first_exact=True,
+                           first_radius=radius)
         if y is not None:
             return y
     return _lexicographic(B, c, blocks, tol)
@@ -157,7 +163,7 @@ def _lexicographic(B, c, sizes, tol, first_exact=False, first_radius=np.inf):
     x = np.zeros(n)
     Z = None  # orthonormal basis (n, r) of the coordinates still free (None: all, the identity)
     row = 0
-    for k, (mk, lam, radius) in enumerate(sizes):
+    for k, (mk, lam, radius, filt) in enumerate(sizes):
         r = n if Z is None else Z.shape[1]
         if r == 0:
             break
@@ -165,6 +171,10 @@ def _lexicographic(B, c, sizes, tol, first_exact=False, first_radius=np.inf):
         row += mk
         M = Bk if Z is None else Bk @ Z  # (mk, r): the level in the free coordinates
         rhs = c[row - mk : row] - Bk @ x if k else c[:mk]
+        # the exact step: x has no part in the free coordinates here, so it is the level's own
+        lam_f = filter_damping(M, *filt[:3], plain=lam == 0.0 and radius == np.inf, tol=tol, min_step=filt[3],
+                               rhs=rhs)
+        lam = float(np.hypot(lam, lam_f)) if lam_f else lam
         if mk >= r:  # as many rows as free coordinates: an ordinary least-squares problem
             qr, jpvt, tau, _, _ = _geqp3(M)
             if _rank_of(qr, tol) == r:  # full column rank: z unique, nothing left free below
@@ -257,6 +267,131 @@ def damped_step(M: np.ndarray, c: np.ndarray, Q: np.ndarray, k: int, lam: float,
         return Q1 @ u, lam
     u, lam = _damped(B.T, c + B @ offset, lam, radius)  # u = s + Q₁ᵀz
     return Q1 @ (u - offset), lam
+
+
+def smallest_singular_value(R: np.ndarray) -> float:
+    """σ̂ ≥ σ_min(R) for an upper-triangular R (k, k): the native core's estimate, step for step.
+
+    LINPACK's start (Rᵀa = e, each e_j = ±1 of the sign that grows a_j), then two steps of
+    inverse iteration on (RᵀR)⁻¹ (b = R⁻¹a, a = R⁻ᵀb, normalised): five triangular solves,
+    O(k²), no SVD. Every ratio ‖R⁻¹a‖/‖a‖ is a lower bound on ‖R⁻¹‖ = 1/σ_min, so σ̂ is an upper
+    bound; it is close when σ_min is well below the next singular value, the case the filter is
+    for. 0 for a numerically singular R (a solve overflows), inf for k = 0.
+    """
+    return _estimate(R)[0]
+
+
+def _estimate(R: np.ndarray):
+    """(σ̂, a, b): :func:`smallest_singular_value` and the unit vectors of its last iteration, a ≈ the
+    left singular vector of σ_min (R = U Σ Vᵀ: U's column), b ≈ the right one (None when σ̂ is 0 or inf)."""
+    k = R.shape[0]
+    if k == 0:
+        return np.inf, None, None
+    with np.errstate(all="ignore"):
+        a = np.empty(k)
+        for j in range(k):
+            t = float(R[:j, j] @ a[:j])
+            a[j] = ((-1.0 if t >= 0.0 else 1.0) - t) / R[j, j]
+        nrm = float(np.sqrt(a @ a))
+        if not (nrm > 0.0 and np.isfinite(nrm)):
+            return 0.0, None, None
+        a /= nrm
+        est = 0.0
+        for _ in range(2):
+            b = _trtrs(R, a)[0]
+            nrm = float(np.sqrt(b @ b))
+            if not (nrm > 0.0 and np.isfinite(nrm)):
+                return 0.0, None, None
+            b /= nrm
+            a = _trtrs(R, b, trans=1)[0]
+            est = float(np.sqrt(a @ a))
+            if not (est > 0.0 and np.isfinite(est)):
+                return 0.0, None, None
+            a /= est
+    return 1.0 / est, a, b
+
+
+def singular_filter(sigma: float, scale: float, threshold: float, lam_max: float) -> float:
+    """λ_f = λ_max·s·√(1 − (σ/(ε s))²) when σ < ε s, else 0 (s = ``scale``, ε = ``threshold``)."""
+    if not (threshold > 0.0 and lam_max > 0.0 and scale > 0.0):
+        return 0.0
+    t = sigma / (threshold * scale)
+    return lam_max * scale * float(np.sqrt(1.0 - t * t)) if t < 1.0 else 0.0
+
+
+def row_scale(W_A: np.ndarray) -> float:
+    """s: the largest row norm of a level's weighted equality rows W A (m, n), in the full space."""
+    return float(np.max(np.linalg.norm(W_A, axis=1), initial=0.0)) if W_A.size else 0.0
+
+
+def filter_damping(M: np.ndarray, scale: float, threshold: float, lam_max: float, plain: bool,
+                   tol: float = RANK_TOL, min_step: float = 0.0, rhs=None, offset=None) -> float:
+    """The singular-value filter's λ_f for a level whose weighted equality rows in the free
+    coordinates are M (m, r), s = ``scale`` (:func:`row_scale` of its rows in the full space).
+
+    σ̂ is read off the same triangular factor as in the native core: of M itself (M P = Q R) for a
+    level with at least as many rows as free coordinates, of full column rank, and no constant
+    damping nor step limit (``plain``: the core's shortcut for such a level); otherwise of the
+    row space of M (Mᵀ P = Q R, rank k: R[:k, :k] for independent rows, else the R of a pivoted
+    QR of R[:k]ᵀ: the rows the rank rule drops play no part). With ``min_step`` Δ₀ > 0 the
+    level's exact step is needed: the minimum-norm least-squares z* of ‖M z − ``rhs``‖ plus
+    ``offset`` (r,), the part of the levels above's x in the free coordinates (default 0), as
+    for the step limit; λ_f is multiplied by √(1 − (Δ₀/|z_w|)²) when the component z_w of that
+    step along the weak direction the estimate found exceeds Δ₀, else 0 (:func:`filter_gate`).
+    0 when the filter is off.
+    """
+    if not (threshold > 0.0 and lam_max > 0.0 and scale > 0.0) or M.size == 0:
+        return 0.0
+    m, r = M.shape
+    weak = None  # the weak direction in the free coordinates, from the estimate's vectors
+    step = lambda: _exact_step(M, rhs, offset, tol)  # noqa: E731 (needed only when the gate is reached)
+    if m >= r and plain:
+        qr, jpvt = _geqp3(M)[:2]
+        if _rank_of(qr, tol) == r:
+            sigma, _, b = _estimate(np.triu(qr[:r, :r]))
+            if b is not None:  # M P = Q R: R maps Pᵀz to the rows, so the weak z is P b
+                weak = np.empty(r)
+                weak[jpvt - 1] = b
+            return _gated(singular_filter(sigma, scale, threshold, lam_max), weak, min_step, step)
+    Q, R, piv = scipy.linalg.qr(M.T, pivoting=True, mode="economic", check_finite=False)
+    k = _rank_of(R, tol)
+    if k == 0:
+        return 0.0
+    if k == m:  # Mᵀ P = Q R: the row-space coordinates u = Q₁ᵀz, with Rᵀu the rows; weak u = a
+        sigma, a, _ = _estimate(np.triu(R[:k, :k]))
+        u_weak = a
+    else:  # R[:k]ᵀ P₂ = Q₂ R̃ and u = P₂ w: R̃ maps w to the rows, so the weak u is P₂ b
+        _, R2, piv2 = scipy.linalg.qr(np.triu(R[:k]).T, pivoting=True, mode="economic", check_finite=False)
+        sigma, _, b = _estimate(np.triu(R2[:k, :k]))
+        u_weak = None
+        if b is not None:
+            u_weak = np.empty(k)
+            u_weak[piv2] = b
+    if u_weak is not None:
+        weak = Q[:, :k] @ u_weak
+    return _gated(singular_filter(sigma, scale, threshold, lam_max), weak, min_step, step)
+
+
+def _gated(lam_f, weak, min_step, step):
+    if lam_f > 0.0 and min_step > 0.0:
+        z_w = abs(float(weak @ step())) if weak is not None else np.inf  # a singular R: its step is unbounded
+        lam_f = filter_gate(lam_f, z_w, min_step)
+    return lam_f
+
+
+def _exact_step(M, rhs, offset, tol):
+    """The level's exact step in the free coordinates: offset + argmin ‖M z − rhs‖ (minimum norm)."""
+    z = lstsq_and_null(M, rhs, tol)[0]
+    return z if offset is None else offset + z
+
+
+def filter_gate(lam_f: float, step: float, min_step: float) -> float:
+    """λ_f·√(1 − (Δ₀/|z_w|)²) when the weak part |z_w| = ``step`` of the exact step exceeds Δ₀ = ``min_step``,
+    else 0; a ``step`` that is not finite (from an R found singular) opens the gate, as in the core."""
+    if not np.isfinite(step):
+        return lam_f
+    t = min_step / step if step > 0.0 else np.inf
+    return lam_f * float(np.sqrt(1.0 - t * t)) if t < 1.0 else 0.0
 
 
 def _rank_of(qr: np.ndarray, tol: float) -> int:

@@ -63,17 +63,35 @@ class Level:
     step_limit: Δ > 0 (default inf): the largest ‖z‖ the level may ask; when its step
     would be longer, λ is raised to the smallest damping that brings it to Δ (a
     Levenberg–Marquardt trust region). A level that is met within Δ stays exact.
+    singular_threshold ε ≥ 0, singular_damping λ_max ≥ 0 (dimensionless; either 0: off) and
+    singular_step Δ₀ ≥ 0 (units of x; 0: no gate): the singular-value filter (docs/hqp.md,
+    "The default: the singular-value filter"). With s the level's largest weighted equality
+    row norm (in the units of its cost per unit of x), σ̂ an estimate of the smallest singular
+    value of its weighted equality rows in the free coordinates
+    (:func:`wbqp.hqp.linalg.smallest_singular_value`, an upper bound read off the triangular
+    factor the solve computes) and z_w the component of its exact step along the weak direction
+    that estimate found, the level is damped by
+    λ_f = λ_max·s·√(1 − (σ̂/(ε s))²)·√(1 − (Δ₀/|z_w|)²) when σ̂ < ε s and |z_w| > Δ₀, and is
+    exact otherwise; λ_f adds to the constant damping (λ² = damping² + λ_f²). So a level is
+    damped only near a singularity of its own rows or a conflict with the levels above, and
+    only when it asks a long step there; ε, λ_max do not depend on the level's overall weight.
+    Inequality rows play no part in it. :class:`wbqp.Stack` gives its levels the filter by
+    default (``wbqp.stack.DEFAULT_DAMPING``); a Level built here is exact unless told.
     ``copy=False`` keeps the given arrays (they are still checked): for callers that build
     fresh arrays every call. (:class:`wbqp.Stack` uses :meth:`Level.trusted` on buffers it
     checks itself every tick.)
     """
 
-    __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "step_limit", "upper", "weights")
+    __slots__ = ("A", "C", "b", "damping", "lower", "n", "name", "singular_damping", "singular_step",
+                 "singular_threshold", "step_limit", "upper", "weights")
 
     def __init__(self, A=None, b=None, C=None, lower=None, upper=None, weights=None, name: str = "",
-                 copy: bool = True, damping: float = 0.0, step_limit: float = np.inf):
+                 copy: bool = True, damping: float = 0.0, step_limit: float = np.inf,
+                 singular_threshold: float = 0.0, singular_damping: float = 0.0, singular_step: float = 0.0):
         self.name = name
         self.damping, self.step_limit = check_damping(damping, step_limit, f"level {name!r}")
+        self.singular_threshold, self.singular_damping, self.singular_step = check_singular(
+            singular_threshold, singular_damping, singular_step, f"level {name!r}")
         self.A = _array(A, "A", name, 2, copy)
         self.b = _array(b, "b", name, 1, copy)
         self.C = _array(C, "C", name, 2, copy)
@@ -132,9 +150,15 @@ class Level:
             raise InvalidInput(f"level {name!r}: NaN bounds")
         self.name, self.A, self.b, self.C, self.lower, self.upper = name, A, b, C, lower, upper
         self.damping, self.step_limit = 0.0, np.inf
+        self.singular_threshold = self.singular_damping = self.singular_step = 0.0
         self.n = (A if A is not None else C).shape[1]
         self.weights = np.ones((0 if A is None else A.shape[0]) + (0 if C is None else C.shape[0])) if weights is None else weights
         return self
+
+    @property
+    def filtered(self) -> bool:
+        """Whether the singular-value filter is on (ε > 0 and λ_max > 0; Δ₀ only gates it)."""
+        return self.singular_threshold > 0.0 and self.singular_damping > 0.0
 
     @property
     def m_eq(self) -> int:
@@ -170,7 +194,9 @@ class Level:
 
     def __repr__(self) -> str:
         damp = (f", damping={self.damping:g}" if self.damping else "") + \
-               (f", step_limit={self.step_limit:g}" if self.step_limit < np.inf else "")
+               (f", step_limit={self.step_limit:g}" if self.step_limit < np.inf else "") + \
+               (f", singular=({self.singular_threshold:g}, {self.singular_damping:g}, {self.singular_step:g})"
+                if self.filtered else "")
         return f"Level({self.name!r}, eq={self.m_eq}, ineq={self.m_in}, n={self.n}{damp})"
 
 
@@ -186,6 +212,21 @@ def check_damping(damping, step_limit, where: str) -> tuple[float, float]:
     if np.isnan(radius) or radius <= 0:
         raise InvalidInput(f"{where}: step_limit must be a number > 0 (inf: none), got {step_limit!r}")
     return lam, radius
+
+
+def check_singular(threshold, damping, step, where: str) -> tuple[float, float, float]:
+    """(ε, λ_max, Δ₀) of the singular-value filter as floats, all finite ≥ 0; InvalidInput naming
+    ``where`` otherwise."""
+    out = []
+    for key, value in (("singular_threshold", threshold), ("singular_damping", damping), ("singular_step", step)):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise InvalidInput(f"{where}: {key} must be a number ≥ 0, got {value!r}") from None
+        if not np.isfinite(v) or v < 0:
+            raise InvalidInput(f"{where}: {key} must be a finite number ≥ 0, got {value!r}")
+        out.append(v)
+    return out[0], out[1], out[2]
 
 
 def _shape(a):

@@ -37,6 +37,14 @@ def write(result, out: Path) -> list[Path]:
         paths.append(_save(fig, out / "knee_errors.png"))
     elif result.scenario.kind == "wheeled":
         paths += _wheeled(plt, result, out)
+    elif result.scenario.kind == "reach":
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        for mode in modes:
+            s = result.series[mode]
+            ax.semilogy(s["t"], np.maximum(s["error"], 1e-12), label=mode)
+        ax.set(title=f"{result.scenario.params['task']}: distance to its target", xlabel="s", ylabel="m")
+        ax.legend()
+        paths.append(_save(fig, out / "reach.png"))
     else:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))
         for mode in modes:

@@ -6,6 +6,11 @@ report's IK does); :class:`wbqp.sim.SeaSimulation` applies the centralised contr
 (θ_d = q_d + K_t⁻¹τ_g from the measured state, or θ_d = q_d) and the motor impedance
 controllers, and steps MuJoCo. Every tick logs the references and the measured state.
 
+A scenario file may name its robot (``robot:``, the same forms as a stack file's: a name, a
+path relative to the file, or a mapping ``{urdf: ..., srdf: ..., home: ...}``); without one, and
+without a robot passed to :func:`run_scenario`, it runs its stack file's robot (CENTAURO if the
+stack file names none).
+
 Scenario kinds (``scenario:``):
 
 * ``pelvis_height`` — pelvis height steps (``steps`` [m], each held ``hold`` [s]); metrics
@@ -18,7 +23,13 @@ Scenario kinds (``scenario:``):
   ``contact_slip_max_m`` (the wheels' contact points, horizontal), ``upright``;
 * ``wheeled`` — driving (report §3.3): ``segments`` of constant pelvis twists, or a
   ``circle`` with velocity steps; also a ``kinematic`` mode (the IK alone). See
-  :mod:`wbqp.scenarios.wheeled`.
+  :mod:`wbqp.scenarios.wheeled`;
+* ``reach`` — a Frame task to each of ``targets`` (offsets [m, world] from its home
+  position), each held ``hold`` [s]; metrics per target (:class:`_ReachRun`).
+
+Modes: ``with_centralised`` / ``without_centralised`` (the series-elastic model, a robot.yaml
+robot), ``kinematic`` (the IK alone: com_circle, wheeled, reach) and ``simulated`` (MuJoCo with
+rigid joints and position servos, :class:`wbqp.sim.ServoSimulation`, any robot: com_circle, reach).
 """
 
 from __future__ import annotations
@@ -37,13 +48,18 @@ from ..stackfile import load_stack
 log = logging.getLogger(__name__)
 
 MODES = ("with_centralised", "without_centralised")
-KINEMATIC = "kinematic"  # the IK alone (q = q_d), for the wheeled scenarios
-_COMMON = {"scenario", "stack", "description", "modes", "sim"}
+KINEMATIC = "kinematic"  # the IK alone (q = q_d)
+SIMULATED = "simulated"  # MuJoCo with rigid joints and position servos (wbqp.sim.ServoSimulation): any robot
+_COMMON = {"scenario", "stack", "description", "modes", "sim", "robot"}
 _KEYS = {
     "pelvis_height": _COMMON | {"steps", "hold", "pelvis_gain"},
     "com_circle": _COMMON | {"radius", "period", "duration"},
     "wheeled": _COMMON | {"segments", "circle", "ramp", "base_feedback"},
+    "reach": _COMMON | {"task", "targets", "hold"},
 }
+#: the modes each scenario kind runs in (the series-elastic modes need a robot.yaml robot)
+_VALID_MODES = {"pelvis_height": list(MODES), "com_circle": [*MODES, KINEMATIC, SIMULATED],
+                "wheeled": [*MODES, KINEMATIC], "reach": [KINEMATIC, SIMULATED]}
 _SIM_KEYS = {"gravity_method", "motor_bandwidth_hz", "damping_ratio", "integral_hz", "stiffness_scale", "wheel_shape"}
 
 
@@ -57,6 +73,9 @@ class Scenario:
     modes: list[str]
     sim: dict
     params: dict
+    #: the file's ``robot`` value (a name, a path relative to the file, or a mapping {urdf: ...}:
+    #: wbqp.stackfile.robot_spec); None: the runner's default robot
+    robot: object = None
 
 
 @dataclass
@@ -73,8 +92,11 @@ class ScenarioResult:
     def real_time(self) -> str:
         """One line per mode: simulated time, wall time and their ratio (≥ 1: faster than real time)."""
         return "\n".join(f"{mode}: {sim:.1f} s simulated in {wall:.1f} s: {sim / wall:.2f}× real time "
-                         f"({'the IK alone' if mode == KINEMATIC else 'MuJoCo, the series-elastic joints and their controllers, the IK at 1 kHz'})"
+                         f"({_WHAT.get(mode, 'MuJoCo, the series-elastic joints and their controllers, the IK at 1 kHz')})"
                          for mode, (sim, wall) in self.timing.items())
+
+
+_WHAT = {KINEMATIC: "the IK alone", SIMULATED: "MuJoCo, rigid joints and position servos, the IK at 1 kHz"}
 
 
 def load_scenario(path) -> Scenario:
@@ -93,8 +115,8 @@ def load_scenario(path) -> Scenario:
         raise StackFileError(path, f"unknown keys {sorted(unknown)}; valid keys: {sorted(_KEYS[kind])}", key=min(unknown))
     if not isinstance(data.get("stack"), str) or not data["stack"]:
         raise StackFileError(path, "missing 'stack': the stack file the scenario runs", key="stack")
-    valid = [*MODES, KINEMATIC] if kind == "wheeled" else list(MODES)
-    modes = data.get("modes", list(MODES))
+    valid = _VALID_MODES[kind]
+    modes = data.get("modes", list(MODES) if kind != "reach" else valid)
     if not isinstance(modes, list) or not modes or any(m not in valid for m in modes) or len(set(modes)) != len(modes):
         raise StackFileError(path, f"modes must be a list of distinct names among {valid}, got {modes!r}", key="modes")
     sim = data.get("sim") or {}
@@ -109,8 +131,13 @@ def load_scenario(path) -> Scenario:
                 raise StackFileError(path, f"sim.wheel_shape must be 'cylinder' or 'sphere', got {value!r}", key="sim")
         elif not _positive(value):
             raise StackFileError(path, f"sim.{key} must be a positive number, got {value!r}", key="sim")
-    params = {k: v for k, v in data.items() if k not in ("scenario", "stack", "description", "modes", "sim")}
-    required = {"pelvis_height": ("steps", "hold"), "com_circle": ("radius", "period", "duration"), "wheeled": ()}[kind]
+    if "robot" in data:
+        from ..stackfile import robot_spec
+
+        robot_spec(path, data["robot"])  # the shape, as a stack file's; loaded by run_scenario
+    params = {k: v for k, v in data.items() if k not in ("scenario", "stack", "description", "modes", "sim", "robot")}
+    required = {"pelvis_height": ("steps", "hold"), "com_circle": ("radius", "period", "duration"), "wheeled": (),
+                "reach": ("task", "targets", "hold")}[kind]
     for key in required:
         if key not in params:
             raise StackFileError(path, f"missing {key!r} for a {kind} scenario", key=key)
@@ -118,6 +145,14 @@ def load_scenario(path) -> Scenario:
         from .wheeled import check_params
 
         check_params(path, params)
+    if kind == "reach":
+        targets = params["targets"]
+        if not isinstance(params["task"], str) or not params["task"]:
+            raise StackFileError(path, f"task is the name of the stack's Frame task to move, got {params['task']!r}", key="task")
+        if not (isinstance(targets, list) and targets and all(
+                isinstance(t, list) and len(t) == 3 and all(_number(x) and abs(x) <= 10.0 for x in t) for t in targets)):
+            raise StackFileError(path, "targets is a list of position offsets [x, y, z] [m, world] from the task's "
+                                 f"home position (each within ±10 m), got {targets!r}", key="targets")
     if kind == "pelvis_height":
         steps = params["steps"]
         if not isinstance(steps, list) or not steps or not all(_positive(z) and 0.1 < z < 1.5 for z in steps):
@@ -125,11 +160,19 @@ def load_scenario(path) -> Scenario:
     for key in ("hold", "radius", "period", "duration", "pelvis_gain"):
         if key in params and not _positive(params[key]):
             raise StackFileError(path, f"{key} must be a positive number", key=key)
-    return Scenario(path, kind, str(data.get("stack", "")), modes, sim, params)
+    stack = str(data["stack"])
+    beside = Path(path).parent / stack  # a path is relative to the scenario file; a bare name is a shipped stack
+    if (Path(stack).suffix or len(Path(stack).parts) > 1) and not Path(stack).is_absolute() and beside.is_file():
+        stack = str(beside)
+    return Scenario(path, kind, stack, modes, sim, params, data.get("robot"))
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value))
 
 
 def _positive(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value > 0
+    return _number(value) and value > 0
 
 
 HELD_WINDOW = 2.0  # s: a step is held when the last 2 s of its hold stay within 1 cm
@@ -139,6 +182,7 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
                  progress: bool = False) -> ScenarioResult:
     """Run ``scenario`` (a :class:`Scenario` or a path) in each of its modes; write ``out`` if given.
 
+    ``robot``: a :class:`wbqp.RobotModel`; None loads the file's ``robot``, or CENTAURO without one.
     ``time_scale`` < 1 shortens every hold and duration (the CI's short versions).
     """
     from ..robot import load_robot
@@ -151,10 +195,24 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
                            f"{HELD_WINDOW:g} s over which a step must be held")
     if sc.kind == "com_circle" and sc.params["duration"] * time_scale < 0.1:
         raise InvalidInput(f"{sc.path}: duration × time_scale must be at least 0.1 s")
-    robot = robot or load_robot("centauro")
+    if robot is None and sc.robot is not None:
+        from ..stackfile import load_robot_spec
+
+        robot = load_robot_spec(sc.path, sc.robot)
+    if robot is None:  # the stack file's robot, else CENTAURO
+        from ..stackfile import load_robot_spec, read_yaml, resolve_stack_path
+
+        stack_path = resolve_stack_path(sc.stack)
+        spec = read_yaml(stack_path)
+        named = spec.get("robot") if isinstance(spec, dict) else None
+        robot = load_robot_spec(stack_path, named) if named is not None else load_robot("centauro")
     from .wheeled import WheeledRun
 
-    runs = {"pelvis_height": _PelvisRun, "com_circle": _CircleRun, "wheeled": WheeledRun}
+    series_elastic = [m for m in sc.modes if m in MODES]
+    if series_elastic and robot.description is None:
+        raise InvalidInput(f"{sc.path}: modes {series_elastic} simulate series-elastic joints, which need a robot.yaml "
+                           f"description; robot {robot.name!r} (a URDF) runs the modes {KINEMATIC!r} and {SIMULATED!r}")
+    runs = {"pelvis_height": _PelvisRun, "com_circle": _CircleRun, "wheeled": WheeledRun, "reach": _ReachRun}
     metrics, series, frames, timing = {}, {}, {}, {}
     for mode in sc.modes:
         run = runs[sc.kind](robot, sc, mode, time_scale, progress)
@@ -190,6 +248,21 @@ class _Run:
             self.jmap = JointMap(robot, robot.mujoco_model())
             self.dt = self.ctrl.dt
             return
+        if mode == SIMULATED:
+            from ..sim import ServoSimulation
+
+            bad = sorted(set(sc.sim) - {"gravity_method"})
+            if bad:
+                raise InvalidInput(f"{sc.path}: sim options {bad} are the series-elastic simulation's; "
+                                   f"the {SIMULATED!r} mode takes gravity_method only")
+            self.sim = ServoSimulation(robot, **sc.sim)
+            if robot.floating and robot.description is None:  # a URDF's home: its lowest collision point on the floor
+                from ..sim.urdf_scene import standing_configuration
+
+                self.q_d = standing_configuration(robot, self.q_d)
+            self.sim.reset(self.q_d)
+            self.dt = self.sim.dt
+            return
         sim_opts = {k: v for k, v in sc.sim.items() if k != "stiffness_scale"}
         transmission = None
         if "stiffness_scale" in sc.sim:
@@ -210,13 +283,34 @@ class _Run:
         for k, v in values.items():
             self.log.setdefault(k, []).append(v)
 
-    def tick(self) -> None:
+    def tick(self) -> np.ndarray:
+        """One control tick (and simulation step); returns q̇ [rad/s, m/s]."""
         qdot, self.q_d = self.ctrl.step(self.q_d)
-        self.sim.step(self.q_d, qdot)
+        if self.sim is not None:
+            self.sim.step(self.q_d, qdot)
+        return qdot
+
+    def measured(self) -> np.ndarray:
+        """The configuration (nq,): the simulation's, or q_d for the IK alone."""
+        return self.q_d if self.sim is None else self.sim.measured_q()
 
     def upright(self) -> bool:
-        R = self.robot.frame_placement(self.robot.description.root, self.sim.measured_q()).rotation
-        return bool(self.sim.data.qpos[2] > 0.2 and R[2, 2] > np.cos(np.radians(30)))
+        """The base above 60 % of its home height and tilted less than 30° (a fixed base always is)."""
+        if not self.robot.floating:
+            return True
+        q = self.measured()
+        x, y = q[3], q[4]  # the base quaternion (x, y, z, w): its z axis's z component is 1 − 2(x² + y²)
+        height = 0.2 if self.robot.description is not None else 0.6 * float(self.robot.home()[2])
+        return bool(q[2] > height and 1.0 - 2.0 * (x * x + y * y) > np.cos(np.radians(30)))
+
+    def contact_points(self, q: np.ndarray) -> np.ndarray:
+        """The wheels' contact points and the stack's contacts on frames (k, 3) [m, world] at q."""
+        from ..constraints.frame_contact import FrameContact
+
+        pts = [self.robot.contact_points(q)]
+        self.robot.update(q)
+        pts += [t.contact_points() for t in self.stack.tasks() + self.stack.constraints() if isinstance(t, FrameContact)]
+        return np.vstack(pts)
 
     def bar(self, total: int):
         from tqdm import tqdm
@@ -276,7 +370,7 @@ class _CircleRun(_Run):
         R, period = float(p["radius"]), float(p["period"])
         duration = float(p["duration"]) * self.scale
         w = 2 * np.pi / period
-        com0 = self.robot.com(self.robot.home())
+        com0 = self.robot.com(self.q_d)
         centre = com0 - [R, 0.0, 0.0]
 
         def circle(t):
@@ -284,27 +378,85 @@ class _CircleRun(_Run):
                     R * w * np.array([-np.sin(w * t), np.cos(w * t), 0.0]))
 
         self.stack.task("com").set_trajectory(circle)
-        p0 = self.robot.contact_points(self.robot.home())[:, :2]
-        n = round(duration / self.sim.dt)
-        upright = True
+        p0 = self.contact_points(self.q_d)
+        n = round(duration / self.dt)
+        upright, limits = True, _LimitWatch(self.robot)
         with self.bar(n) as bar:
             for k in range(n):
                 self.tick()
                 bar.update()
-                q = self.sim.measured_q()
+                t = (k + 1) * self.dt
+                q = self.measured()
                 com = self.robot.com(q)
-                ref = circle((k + 1) * self.sim.dt)[0]
-                slip = float(np.linalg.norm(self.robot.contact_points(q)[:, :2] - p0, axis=1).max())
-                self.record(t=self.sim.time, com_ref_x=ref[0], com_ref_y=ref[1], com_x=com[0], com_y=com[1],
-                            com_z=com[2], com_error=float(np.linalg.norm(com - ref)), slip=slip)
+                ref = circle(t)[0]
+                p = self.contact_points(q)
+                slip = float(np.linalg.norm(p[:, :2] - p0[:, :2], axis=1).max(initial=0.0))
+                limits.see(q)
+                self.record(t=t, com_ref_x=ref[0], com_ref_y=ref[1], com_x=com[0], com_y=com[1],
+                            com_z=com[2], com_error=float(np.linalg.norm(com - ref)), slip=slip,
+                            contact_drift=float(np.linalg.norm(p - p0, axis=1).max(initial=0.0)))
                 if (k + 1) % max(1, n // 4) == 0:
-                    self.snapshot(f"{self.mode}, t = {self.sim.time:.1f} s")
+                    self.snapshot(f"{self.mode}, t = {t:.1f} s")
                 if k % 500 == 0 and not self.upright():
                     upright = False
                     break
         e = np.array(self.log["com_error"])
         metrics = {"com_error_rms_m": float(np.sqrt(np.mean(e**2))), "com_error_max_m": float(e.max()),
-                   "contact_slip_max_m": float(np.max(self.log["slip"])), "upright": upright and self.upright()}
+                   "contact_slip_max_m": float(np.max(self.log["slip"])),
+                   "contact_drift_max_m": float(np.max(self.log["contact_drift"])),
+                   "joint_limit_violation_max_rad": limits.worst, "upright": upright and self.upright()}
+        return metrics, {k: np.array(v) for k, v in self.log.items()}
+
+
+class _LimitWatch:
+    """The worst excursion of the actuated joints beyond their position limits [rad, m]."""
+
+    def __init__(self, robot):
+        idx = [robot.q_index(n) for n in robot.actuated_joint_names]
+        self.q = np.array([i.start for i, n in zip(idx, robot.actuated_joint_names)
+                           if i.stop - i.start == 1], dtype=int)
+        self.lo, self.hi = robot.model.lowerPositionLimit[self.q], robot.model.upperPositionLimit[self.q]
+        self.worst = 0.0
+
+    def see(self, q: np.ndarray) -> None:
+        if self.q.size:
+            self.worst = max(self.worst, float(np.max(self.lo - q[self.q])), float(np.max(q[self.q] - self.hi)))
+
+
+class _ReachRun(_Run):
+    """The stack's Frame task ``task`` to each of ``targets`` (offsets [m, world] from its home position,
+    orientation kept), each held ``hold`` [s]. Metrics per target: the final position error, whether it
+    was reached (within 1e-6 m), the tick-to-tick RMS change of q̇ (per joint) over the hold's last 0.5 s
+    [rad/s] (a target out of reach must settle, not chatter)."""
+
+    def execute(self):
+        p = self.sc.params
+        task = self.stack.task(p["task"])
+        frame = getattr(task, "distal_link", None)
+        if frame is None:
+            raise InvalidInput(f"{self.sc.path}: task {p['task']!r} is a {type(task).__name__}, not a Frame task")
+        home = self.robot.frame_placement(frame, self.robot.home())
+        n = round(float(p["hold"]) * self.scale / self.dt)
+        last = max(2, min(n, round(0.5 / self.dt)))
+        limits, results = _LimitWatch(self.robot), []
+        with self.bar(n * len(p["targets"])) as bar:
+            for i, offset in enumerate(p["targets"]):
+                target = home.copy()
+                target.translation = home.translation + np.asarray(offset, dtype=float)
+                task.set_target(target)
+                qdots = []
+                for k in range(n):
+                    qdots.append(self.tick().copy())
+                    bar.update()
+                    q = self.measured()
+                    limits.see(q)
+                    err = float(np.linalg.norm(self.robot.frame_position(frame, q) - target.translation))
+                    self.record(t=(i * n + k + 1) * self.dt, error=err, target=i)
+                self.snapshot(f"{self.mode}, target {i + 1}, t = {(i + 1) * n * self.dt:.1f} s")
+                dq = np.diff(np.array(qdots[-last:]), axis=0)
+                results.append({"offset_m": [float(x) for x in offset], "error_m": err, "reached": err <= 1e-6,
+                                "qdot_change_rms_rad_s": float(np.sqrt(np.mean(dq**2)))})
+        metrics = {"targets": results, "joint_limit_violation_max_rad": limits.worst}
         return metrics, {k: np.array(v) for k, v in self.log.items()}
 
 

@@ -49,6 +49,12 @@ def damps(name: str) -> bool:
     return getattr(factory, "damps", True)  # the cascades (factories, not classes) all damp
 
 
+def filters(name: str) -> bool:
+    """Whether backend ``name`` (a valid name) applies the singular-value filter (see :attr:`Backend.filters`)."""
+    factory = _factories()[DEFAULT if name == "default" else name]
+    return getattr(factory, "filters", True)  # the cascades (factories, not classes) all filter
+
+
 def make(name: str, **options) -> Backend:
     """Instantiate backend ``name`` (``default`` is :data:`DEFAULT`)."""
     if not isinstance(name, str):

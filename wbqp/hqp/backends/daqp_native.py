@@ -88,7 +88,8 @@ def exact_metric(levels: list[Level], rtol: float = 1e-9) -> bool:
     """True when DAQP's metric equals the documented one for every level (see module docstring).
 
     A damped level (``Level.damping`` > 0 or a finite ``step_limit``) is never: DAQP's
-    hierarchical mode has no damping.
+    hierarchical mode has no damping. The singular-value filter, which this backend ignores
+    (:meth:`Backend.warn_filters`), does not count.
     """
     for lvl in levels:
         if lvl.damping or lvl.step_limit < np.inf:
@@ -106,6 +107,7 @@ def exact_metric(levels: list[Level], rtol: float = 1e-9) -> bool:
 class DaqpBackend(Backend):
     name = "daqp"
     damps = False
+    filters = False  # ignored, with a log line: every wbqp.Stack level has the filter by default
 
     def __init__(self, **settings):
         self.settings = {"primal_tol": 1e-9, **settings}
@@ -117,6 +119,7 @@ class DaqpBackend(Backend):
         if damped:
             raise InvalidInput(f"backend 'daqp' cannot damp levels {damped}: DAQP's hierarchical mode solves them "
                                "exactly; use backend 'default' or 'nullspace', or set their damping to 0")
+        self.warn_filters(levels)
 
         blocks, lo, hi, sense, breaks = [], [], [], [], []
 

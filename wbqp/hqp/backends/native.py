@@ -1,8 +1,8 @@
 """The native backend (``native``, the default): the hierarchy solved in C++ (``wbqp._core``).
 
 The same problem, metric and guarantees as the exact Python backends (docs/hqp.md): strict
-priorities, levels with equality and inequality rows and weights, hard rows, damping and
-step limits per level, the minimum-norm x of the last optimal set. The method, in
+priorities, levels with equality and inequality rows and weights, hard rows, damping, step
+limits and the singular-value filter per level, the minimum-norm x of the last optimal set. The method, in
 ``wbqp/cpp/hqp.hpp``:
 
 * a cascade in a shrinking orthonormal basis x = x₀ + Z y, each level's block factored by
@@ -78,13 +78,15 @@ def _c(a):
 
 def _view(lvl: Level):
     """The level's arrays as they are (a Level holds float64 arrays, nearly always C-contiguous)."""
-    return (lvl.A, lvl.b, lvl.C, lvl.lower, lvl.upper, lvl.weights, lvl.damping, lvl.step_limit)
+    return (lvl.A, lvl.b, lvl.C, lvl.lower, lvl.upper, lvl.weights, lvl.damping, lvl.step_limit,
+            lvl.singular_threshold, lvl.singular_damping, lvl.singular_step)
 
 
 def _pack(lvl: Level):
     """The level's arrays as float64 C-contiguous copies where they are not."""
     return (_c(lvl.A), _c(lvl.b), _c(lvl.C), _c(lvl.lower), _c(lvl.upper), _c(lvl.weights),
-            float(lvl.damping), float(lvl.step_limit))
+            float(lvl.damping), float(lvl.step_limit), float(lvl.singular_threshold), float(lvl.singular_damping),
+            float(lvl.singular_step))
 
 
 class NativeBackend(Backend):

@@ -61,7 +61,8 @@ import numpy as np
 
 from ...errors import InvalidInput
 from ..engines import DaqpEngine, ProxqpEngine, QPEngine, QpsolversEngine, feasible
-from ..linalg import RANK_TOL, damped_step, lexicographic_lstsq, lstsq_and_null, polish_active_set
+from ..linalg import (RANK_TOL, damped_step, filter_damping, lexicographic_lstsq, lstsq_and_null, polish_active_set,
+                      row_scale)
 from ..problem import InfeasibleHardConstraints, Level, NoSolutionFound
 from .base import Backend
 
@@ -158,13 +159,14 @@ class NullspaceBackend(Backend):
         hard rows (equalities within 1e-7·(1 + max|b|), inequalities within 1e-10·(1 + max|Cx|)).
         ``info["hard_violation"]`` is the violation found, so the Solver need not recompute it.
         """
-        blocks, rhs, sizes, damping, limits = [], [], [], [], []
+        blocks, rhs, sizes, damping, limits, singular = [], [], [], [], [], []
         if hard is not None and hard.A is not None:
             blocks.append(hard.A)
             rhs.append(hard.b)
             sizes.append(hard.A.shape[0])
             damping.append(0.0)
             limits.append(np.inf)
+            singular.append((0.0, 0.0, 0.0, 0.0))
         for lvl in levels:
             w = lvl.weights
             if lvl.C is not None and (w[lvl.A.shape[0] if lvl.A is not None else 0 :] > 0).any():
@@ -182,9 +184,11 @@ class NullspaceBackend(Backend):
             sizes.append(blocks[-1].shape[0])
             damping.append(lvl.damping)
             limits.append(lvl.step_limit)
+            singular.append((row_scale(blocks[-1]), lvl.singular_threshold, lvl.singular_damping, lvl.singular_step))
         if not blocks:
             return None
-        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol, damping, limits)
+        x = lexicographic_lstsq(np.vstack(blocks), np.concatenate(rhs), sizes, self.rank_tol, damping, limits,
+                                singular)
         violation = 0.0
         if hard is not None:
             if hard.A is not None:
@@ -230,13 +234,19 @@ class NullspaceBackend(Backend):
             Q, k_rank, lam = np.eye(r), 0, lvl.damping
             if M is not None:
                 z, N, k_rank, Q = lstsq_and_null(M, c, self.rank_tol, full=True)
-                if lvl.damping or lvl.step_limit < np.inf:
+                if lvl.filtered:  # the singular-value filter's λ_f adds to the constant damping
+                    scale = row_scale(lvl.w_eq[keep][:, None] * lvl.A[keep])
+                    lam_f = filter_damping(M, scale, lvl.singular_threshold, lvl.singular_damping,
+                                           plain=not lvl.damping and lvl.step_limit == np.inf, tol=self.rank_tol,
+                                           min_step=lvl.singular_step, rhs=c, offset=Z.T @ x0)
+                    lam = float(np.hypot(lam, lam_f))
+                if lam or lvl.step_limit < np.inf:
                     # damping and limit act on the level's component of the whole x (x₀ included),
                     # as in the least-squares pass, where x₀ has none: the answer is the same on both paths
                     s = (Z @ Q[:, :k_rank]).T @ x0
                     u0 = s + Q[:, :k_rank].T @ z
-                    if lvl.damping or u0 @ u0 > lvl.step_limit**2:
-                        z, lam = damped_step(M, c, Q, k_rank, lvl.damping, lvl.step_limit, offset=s)
+                    if lam or u0 @ u0 > lvl.step_limit**2:
+                        z, lam = damped_step(M, c, Q, k_rank, lam, lvl.step_limit, offset=s)
                 if m == 0 and self.fast_path and ineq.holds(x0 + Z @ z):
                     x0, Z = x0 + Z @ z, Z @ N
                     status.append("optimal")

@@ -49,12 +49,14 @@ def _damped_pinv_and_rowspace(M: np.ndarray, damping: float):
 
 class PinvBackend(Backend):
     name = "pinv"
+    filters = False  # the constant λ only (docs/hqp.md, "Damped levels")
 
     def __init__(self, damping: float = 1e-6):
         self.damping = damping
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         self.warn_step_limits(levels)
+        self.warn_filters(levels)
         x = np.zeros(n)
         N = np.eye(n)
         stack = ([hard] if hard is not None and hard.A is not None else []) + list(levels)

@@ -21,6 +21,7 @@ from .nullspace import eliminate_hard_equalities, make_engine
 
 class WeightedBackend(Backend):
     name = "weighted"
+    filters = False  # the constant λ only (docs/hqp.md, "Damped levels")
 
     def __init__(self, level_weights=None, qp: str = "daqp", regularization: float = 1e-10):
         self.level_weights = level_weights
@@ -29,6 +30,7 @@ class WeightedBackend(Backend):
 
     def solve(self, levels: list[Level], hard: Level | None, n: int):
         self.warn_step_limits(levels)
+        self.warn_filters(levels)
         omega = self.level_weights
         if omega is None:
             omega = [10.0 ** (4 - 2 * k) for k in range(len(levels))]
