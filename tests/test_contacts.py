@@ -101,6 +101,12 @@ def test_a_surface_contact_holds_its_sole_and_reanchors_when_it_lands_again(huma
     foot.compute(1e-3)
     assert np.allclose(foot.p_des, humanoid.frame_position("left_sole_link", q2), atol=1e-15)
     assert np.abs(foot.b).max() < 1e-12
+    # an explicit anchor, and no feed-forward
+    foot.set_target(humanoid.frame_position("left_sole_link", q2) + [0.0, 0.0, 0.01])
+    foot.compute(1e-3)
+    assert np.allclose(foot.b[:3], [0.0, 0.0, foot.gain * 0.01], atol=1e-12)
+    with pytest.raises(wbqp.InvalidInput, match="a contact target has no feed-forward velocity"):
+        foot.set_target(np.zeros(3), np.zeros(6))
 
 
 def test_a_point_contact_holds_its_point_in_the_frame(humanoid):

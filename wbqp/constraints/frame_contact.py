@@ -88,6 +88,15 @@ class FrameContact(Frame):
         """Re-anchor the contact where it is at the next tick."""
         self._native.clear_targets()
 
+    def set_target(self, value, velocity=None) -> None:
+        """Place the anchor: the contact point (3,) [m, world], or for a sole a pose (pin.SE3, 4×4).
+
+        ``velocity`` must be None: a contact does not move.
+        """
+        if velocity is not None:
+            raise InvalidInput(f"{self.name}: a contact target has no feed-forward velocity")
+        super().set_target(value)
+
     def set_point(self, point_local: Sequence[float]) -> None:
         if hasattr(self, "geometry") and not np.array_equal(np.asarray(point_local, dtype=float), self.geometry.center):
             raise InvalidInput(f"{self.name}: a contact's point is its geometry's; define another contact")

@@ -82,6 +82,7 @@ from typing import Any
 
 import numpy as np
 
+from .._paths import resolve_package_uri
 from ..errors import DescriptionError, InvalidInput
 
 log = logging.getLogger(__name__)
@@ -265,7 +266,7 @@ def _resolve(uri: str, urdf: Path, package_dirs) -> Path:
     if not uri:
         raise DescriptionError(urdf, "a <mesh> without a filename")
     if uri.startswith("package://"):
-        file = _resolve_package_uri(uri, package_dirs)
+        file = resolve_package_uri(uri, tuple(package_dirs))
     else:
         file = Path(uri[len("file://"):] if uri.startswith("file://") else uri)
         if not file.is_absolute():
@@ -273,14 +274,6 @@ def _resolve(uri: str, urdf: Path, package_dirs) -> Path:
     if not file.is_file():
         raise DescriptionError(file, "mesh file not found")
     return file.resolve()
-
-
-def _resolve_package_uri(uri: str, package_dirs) -> Path:
-    try:
-        from .._paths import resolve_package_uri
-    except ImportError:  # pragma: no cover (the resolver ships with wbqp._paths)
-        raise DescriptionError(uri, "package:// URIs need wbqp._paths.resolve_package_uri") from None
-    return resolve_package_uri(uri, tuple(package_dirs))
 
 
 def _floats(text: str | None, n: int, default: float, path: Path, link: str) -> np.ndarray:
