@@ -48,7 +48,9 @@ DT = 1e-3
 
 
 def run(robot, hand, q0, offset, damping, ticks: int, gain: float):
-    """(q̇ per tick (ticks, nv), final distance to the target [m])."""
+    """Drive ``hand`` from ``q0`` to its start pose moved by ``offset`` [m, world] (``damping``: "exact",
+    None for the default, or ``Stack.set_damping``'s arguments for level 1): (q̇ per tick (ticks, nv),
+    final distance to the target [m], the controller's last report)."""
     task = Frame(robot, hand, gain=gain)
     stack = wbqp.Stack([task, Posture(robot)], [JointPositionLimits(robot), JointVelocityLimits(robot)])
     if damping == "exact":
@@ -63,7 +65,7 @@ def run(robot, hand, q0, offset, damping, ticks: int, gain: float):
     qdots = np.empty((ticks, robot.nv))
     for k in range(ticks):
         qdots[k], q = ctrl.step(q)
-    return qdots, float(np.linalg.norm(robot.frame_placement(hand, q).translation - target.translation))
+    return qdots, float(np.linalg.norm(robot.frame_placement(hand, q).translation - target.translation)), ctrl.report()
 
 
 def chatter(qdots, last: int = 500) -> float:
@@ -83,18 +85,18 @@ def main() -> None:
         robot = wbqp.load_robot(path, floating=False)
         for label, direction in DIRECTIONS.items():
             d = np.asarray(direction) / np.linalg.norm(direction)
-            _, short = run(robot, hand, q0, 2.0 * d, {"damping": 0.1}, args.ticks, args.gain)
+            _, short, _ = run(robot, hand, q0, 2.0 * d, {"damping": 0.1}, args.ticks, args.gain)
             reach = 2.0 - short  # how far the hand gets along d
             for beyond, offset in (("1 m", 1.0 * d), ("reach + 5 cm", (reach + 0.05) * d),
                                    ("reach + 5 mm", (reach + 0.005) * d)):
                 cells = [name, label, beyond]
                 for damping in DAMPINGS.values():
-                    qdots, err = run(robot, hand, q0, offset, damping, args.ticks, args.gain)
+                    qdots, err, _ = run(robot, hand, q0, offset, damping, args.ticks, args.gain)
                     cells.append(f"{chatter(qdots):.2g} ({err:.3f})")
                 rows.append(cells)
         offset = np.array([0.05, 0.02, -0.03])
-        qd_default, err_default = run(robot, hand, q0, offset, None, args.ticks, 10.0)
-        qd_exact, err_exact = run(robot, hand, q0, offset, "exact", args.ticks, 10.0)
+        qd_default, err_default, _ = run(robot, hand, q0, offset, None, args.ticks, 10.0)
+        qd_exact, err_exact, _ = run(robot, hand, q0, offset, "exact", args.ticks, 10.0)
         same = bool(np.array_equal(qd_default, qd_exact))
         reach_rows.append([name, f"{err_default:.2g}", f"{err_exact:.2g}", str(same)])
     lines = [f"# arm_chatter — `python -m benchmarks.arm_chatter --ticks {args.ticks} --gain {args.gain:g}`", "",

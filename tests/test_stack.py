@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import wbqp
+from benchmarks import arm_chatter
 from wbqp import hqp
 from wbqp.constraints import Contact, JointPositionLimits
 from wbqp.tasks import CoM, Pelvis, Posture
@@ -188,13 +189,8 @@ def test_bad_rows_of_a_term_are_refused_by_name(robot, rows, message):
 
 
 # ---------------------------------------------------------------- damping near singularities (docs/hqp.md)
-ERD = "package://example-robot-data/robots/"
-ARMS = {  # URDF, hand frame, a configuration away from the arm's singularities
-    "panda": (ERD + "panda_description/urdf/panda.urdf", "panda_hand",
-              [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0.02, 0.02]),
-    "ur5": (ERD + "ur_description/urdf/ur5_robot.urdf", "tool0", [0, -1.57, 1.57, -1.57, -1.57, 0.0]),
-}
-DT = 1e-3
+ARMS = arm_chatter.ARMS  # URDF, hand frame, a configuration away from the arm's singularities
+DT = arm_chatter.DT
 
 
 @pytest.fixture(scope="module")
@@ -202,36 +198,11 @@ def arms():
     return {name: wbqp.load_robot(path, floating=False) for name, (path, _, _) in ARMS.items()}
 
 
-def _arm_stack(robot, hand, **frame):
-    """A Frame task on the hand, posture below, hard position and velocity limits (a fixed-base arm's stack)."""
-    from wbqp.constraints import JointVelocityLimits
-
-    task = wbqp.tasks.Frame(robot, hand, **frame)
-    return task, wbqp.Stack([task, Posture(robot)], [JointPositionLimits(robot), JointVelocityLimits(robot)])
-
-
 def _reach(robot, name, offset, ticks=2000, exact=False, gain=1.0):
-    """Drive the hand to its start pose moved by ``offset`` [m, world]: (q̇ per tick (ticks, nv), the
-    last report, the target position, the final q)."""
+    """The hand to its start pose moved by ``offset`` [m, world] (benchmarks/arm_chatter.py's run):
+    (q̇ per tick (ticks, nv), the final distance [m], the last report)."""
     _, hand, q0 = ARMS[name]
-    task, stack = _arm_stack(robot, hand, gain=gain)
-    if exact:
-        stack.set_default_damping()  # every level exact: the behaviour before the filter
-    ctrl = wbqp.IKController(robot, stack, dt=DT)
-    q = np.array(q0, dtype=float)
-    target = robot.frame_placement(hand, q).copy()
-    target.translation = target.translation + np.asarray(offset)
-    task.set_target(target)
-    qdots = np.empty((ticks, robot.nv))
-    for k in range(ticks):
-        qdots[k], q = ctrl.step(q)
-    return qdots, ctrl.report(), target.translation, q
-
-
-def _chatter(qdots, last=500):
-    """The tick-to-tick RMS change of q̇ [rad/s] over the last ``last`` ticks: √(mean ‖q̇ₖ₊₁ − q̇ₖ‖²)."""
-    d = np.diff(qdots[-last - 1 :], axis=0)
-    return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
+    return arm_chatter.run(robot, hand, q0, offset, "exact" if exact else None, ticks, gain)
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))
@@ -239,21 +210,21 @@ def test_an_out_of_reach_target_gives_a_smooth_command_by_default(arms, name):
     """1 m beyond the start, out of reach: exact, the arm alternates between velocity limits every tick;
     with the default damping (the singular-value filter) it stretches towards the target and stops."""
     robot = arms[name]
-    qdots, report, _, _ = _reach(robot, name, [1.0, 0.0, 0.0])
-    assert _chatter(qdots) < 0.1  # measured: 5e-5 (Panda), 3e-5 (UR5) rad/s
+    qdots, _, report = _reach(robot, name, [1.0, 0.0, 0.0])
+    assert arm_chatter.chatter(qdots) < 0.1  # measured: 5e-5 (Panda), 3e-5 (UR5) rad/s
     assert report.info["damping"][0] > 0 and report.info["conditioning"][0] < wbqp.stack.DEFAULT_SINGULAR_THRESHOLD
-    exact, report, _, _ = _reach(robot, name, [1.0, 0.0, 0.0], exact=True)
-    assert _chatter(exact) > 1.0  # measured: 8.0 (Panda), 7.7 (UR5) rad/s
+    exact, _, report = _reach(robot, name, [1.0, 0.0, 0.0], exact=True)
+    assert arm_chatter.chatter(exact) > 1.0  # measured: 8.0 (Panda), 7.7 (UR5) rad/s
     assert not report.info["damping"].any()
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))
 def test_a_reachable_target_is_tracked_exactly_by_default(arms, name):
     robot = arms[name]
-    qdots, report, target, q = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0)
-    assert np.linalg.norm(robot.frame_placement(ARMS[name][1], q).translation - target) <= 1e-6
+    qdots, distance, report = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0)
+    assert distance <= 1e-6
     assert not report.info["damping"].any()  # no level damped
-    exact, _, _, _ = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0, exact=True)
+    exact, _, _ = _reach(robot, name, [0.05, 0.02, -0.03], gain=10.0, exact=True)
     np.testing.assert_array_equal(qdots, exact)  # a filter that does not act changes nothing, bit for bit
 
 
@@ -262,7 +233,7 @@ def test_the_default_damping_leaves_the_level_above_untouched(arms):
     the damped run level 1's cost is that of the exact solve, while level 2 is damped."""
     from wbqp.constraints import JointVelocityLimits
 
-    robot, (_, hand, q0) = arms["panda"], ARMS["panda"]
+    robot, (_, hand, q0) = arms["Panda"], ARMS["Panda"]
     orientation = wbqp.tasks.Frame(robot, hand, name="orientation", position=False)
     position = wbqp.tasks.Frame(robot, hand, name="position", orientation=False)
     stack = wbqp.Stack([orientation, position, Posture(robot)],
