@@ -33,14 +33,15 @@ from wbqp.constraints.frame_contact import FrameContact  # noqa: E402
 from wbqp.scenarios import run_scenario  # noqa: E402
 
 
-def _contacts(stack) -> list:
+def contacts(stack) -> list:
+    """The stack's hard contacts on frames (PointContact, SurfaceContact)."""
     return [t for t in stack.constraints() if isinstance(t, FrameContact)]
 
 
-def com_circle(name: str, radius: float = 0.03, period: float = 2.0, ticks: int = 2000) -> tuple[float, float, float]:
-    """(CoM RMS error [m], worst contact drift [m], worst joint-limit excursion [rad]) of the circle."""
-    stack = wbqp.load_stack(name)
-    robot, contacts = stack.robot, _contacts(stack)
+def com_circle(stack, radius: float = 0.03, period: float = 2.0, ticks: int = 2000) -> tuple[float, float, float]:
+    """The stack's ``com`` task on a circle of ``radius`` [m] and ``period`` [s] from home, ``ticks`` ticks:
+    (CoM RMS error [m], worst contact drift [m], worst joint-limit excursion [rad])."""
+    robot, held = stack.robot, contacts(stack)
     ctrl = wbqp.IKController(robot, stack)
     q = robot.home()
     centre = robot.com(q) - [radius, 0.0, 0.0]
@@ -51,26 +52,28 @@ def com_circle(name: str, radius: float = 0.03, period: float = 2.0, ticks: int 
                 radius * w * np.array([-np.sin(w * t), np.cos(w * t), 0.0]))
 
     stack.task("com").set_trajectory(circle)
-    anchors = {c.name: robot.frame_position(c.frame, q) for c in contacts}
+    anchors = {c.name: robot.frame_position(c.frame, q) for c in held}
     act = np.array([robot.q_index(n).start for n in robot.actuated_joint_names])
     lo, hi = robot.model.lowerPositionLimit[act], robot.model.upperPositionLimit[act]
     errors, drift, beyond = [], 0.0, 0.0
     for k in range(ticks):
         _, q = ctrl.step(q)
         errors.append(np.linalg.norm(robot.com(q) - circle((k + 1) * ctrl.dt)[0]))
-        drift = max([drift] + [float(np.linalg.norm(robot.frame_position(c.frame, q) - anchors[c.name])) for c in contacts])
+        drift = max([drift] + [float(np.linalg.norm(robot.frame_position(c.frame, q) - anchors[c.name])) for c in held])
         beyond = max(beyond, float(np.max(lo - q[act])), float(np.max(q[act] - hi)))
     return float(np.sqrt(np.mean(np.square(errors)))), drift, beyond
 
 
-def out_of_reach(name: str, task: str, offset, ticks: int = 1500) -> tuple[float, float]:
-    """(how far the CoM moves [m], the last 0.5 s's RMS change of q̇ per joint [rad/s])."""
-    stack = wbqp.load_stack(name)
+def out_of_reach(stack, task: str, offset, ticks: int = 1500) -> tuple[float, float, float]:
+    """The stack's Frame task ``task`` to its home pose moved by ``offset`` [m, world], ``ticks`` ticks from home:
+    (how far the CoM moves [m], the last 0.5 s's RMS change of q̇ per joint [rad/s], the final distance
+    to the target [m])."""
     robot = stack.robot
     ctrl = wbqp.IKController(robot, stack)
     q = robot.home()
     c0 = robot.com(q)
-    target = robot.frame_placement(stack.task(task).distal_link, q)
+    frame = stack.task(task).distal_link
+    target = robot.frame_placement(frame, q)
     target.translation = target.translation + np.asarray(offset, dtype=float)
     stack.task(task).set_target(target)
     moved, qdots = 0.0, []
@@ -79,16 +82,16 @@ def out_of_reach(name: str, task: str, offset, ticks: int = 1500) -> tuple[float
         qdots.append(qdot.copy())
         moved = max(moved, float(np.linalg.norm(robot.com(q) - c0)))
     change = np.diff(np.array(qdots[-500:]), axis=0)
-    return moved, float(np.sqrt(np.mean(change**2)))
+    return moved, float(np.sqrt(np.mean(change**2))), float(np.linalg.norm(robot.frame_position(frame, q) - target.translation))
 
 
 def main() -> int:
     for name in ("talos_balance", "solo12_balance"):
-        rms, drift, beyond = com_circle(name)
+        rms, drift, beyond = com_circle(wbqp.load_stack(name))
         print(f"{name}: 3 cm CoM circle in 2 s: CoM RMS {rms:.2e} m, contact drift {drift:.2e} m, "
               f"beyond a joint limit {beyond:.1e} rad")
     for name, task, offset in (("talos_balance", "left_hand", [1.0, 0.0, 0.0]), ("solo12_balance", "base", [0.0, 0.3, 0.2])):
-        moved, change = out_of_reach(name, task, offset)
+        moved, change, _ = out_of_reach(wbqp.load_stack(name), task, offset)
         print(f"{name}: {task} {offset} m away (out of reach): the CoM moves {moved:.2e} m; "
               f"RMS change of q̇ over the last 0.5 s {change:.2e} rad/s")
     talos = wbqp.load_stack("talos_balance").robot

@@ -12,6 +12,7 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import wbqp
+from benchmarks import urdf_robots
 from wbqp.constraints import CoMSupportPolygon, JointPositionLimits, JointVelocityLimits, PointContact, SurfaceContact
 from wbqp.control import gravity_compensation
 from wbqp.tasks import CoM, Posture
@@ -156,32 +157,6 @@ def test_gravity_compensation_on_soles_and_feet():
         assert np.allclose(same.tau, gravity_compensation(robot, q, names).tau, atol=1e-12)
 
 
-def _circle_run(robot, contacts, stack):
-    """2 s of a 3 cm CoM circle at 1 kHz from home: (CoM RMS error, worst contact drift, worst limit violation)."""
-    com = stack.task("com")
-    ctl = wbqp.IKController(robot, stack, dt=1e-3)
-    q = robot.home()
-    c0 = robot.com(q)
-    anchors = {c.name: [robot.frame_position(c.frame, q)] for c in contacts}
-    w, R = 2 * np.pi / 2.0, 0.03
-    centre = c0 - [R, 0.0, 0.0]
-
-    def circle(t):
-        return centre + R * np.array([np.cos(w * t), np.sin(w * t), 0.0]), R * w * np.array([-np.sin(w * t), np.cos(w * t), 0.0])
-
-    com.set_trajectory(circle)
-    errs, drift, viol = [], 0.0, 0.0
-    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    for k in range(2000):
-        _, q = ctl.step(q)
-        errs.append(np.linalg.norm(robot.com(q) - circle((k + 1) * 1e-3)[0]))
-        for c in contacts:
-            drift = max(drift, float(np.linalg.norm(robot.frame_position(c.frame, q) - anchors[c.name][0])))
-        act = [robot.q_index(n).start for n in robot.actuated_joint_names]
-        viol = max(viol, float(np.max(lo[act] - q[act])), float(np.max(q[act] - hi[act])))
-    return float(np.sqrt(np.mean(np.square(errs)))), drift, viol
-
-
 @pytest.mark.parametrize("make", [talos, solo], ids=["talos", "solo12"])
 def test_a_com_circle_keeps_the_feet_and_the_limits(make):
     robot = make()
@@ -190,7 +165,7 @@ def test_a_com_circle_keeps_the_feet_and_the_limits(make):
     stack = wbqp.Stack([[CoM(robot, gain=20.0)], [Posture(robot, gain=2.0)]],
                        constraints=[*contacts, CoMSupportPolygon(robot, margin=0.01), JointPositionLimits(robot),
                                     JointVelocityLimits(robot)])
-    rms, drift, viol = _circle_run(robot, contacts, stack)
+    rms, drift, viol = urdf_robots.com_circle(stack)  # 3 cm in 2 s at 1 kHz
     assert rms < 1e-4, rms
     assert drift < 1e-5, drift
     assert viol < 1e-7, viol
@@ -212,20 +187,13 @@ def test_a_polygon_left_with_fewer_than_three_points_says_so(humanoid):
 # ---------------------------------------------------------------------- the shipped stack files
 
 
-def _shipped(name):
-    stack = wbqp.load_stack(name)
-    from wbqp.constraints.frame_contact import FrameContact
-
-    return stack.robot, stack, [t for t in stack.constraints() if isinstance(t, FrameContact)]
-
-
 @pytest.mark.parametrize("name", ["talos_balance", "solo12_balance"])
 def test_the_shipped_legged_stacks_track_a_com_circle_on_their_contacts(name):
     """The issue's acceptance: a 3 cm CoM circle over 2 s at 1 kHz keeps the feet within 1e-5 m, the
     CoM RMS within 1e-4 m and the joints within their limits (1e-7)."""
-    robot, stack, contacts = _shipped(name)
-    assert len(contacts) == (2 if name.startswith("talos") else 4)
-    rms, drift, viol = _circle_run(robot, contacts, stack)
+    stack = wbqp.load_stack(name)
+    assert len(urdf_robots.contacts(stack)) == (2 if name.startswith("talos") else 4)
+    rms, drift, viol = urdf_robots.com_circle(stack)
     assert rms < 1e-4, rms
     assert drift < 1e-5, drift
     assert viol < 1e-7, viol
@@ -234,17 +202,6 @@ def test_the_shipped_legged_stacks_track_a_com_circle_on_their_contacts(name):
 @pytest.mark.parametrize("name, task, offset", [("talos_balance", "left_hand", [1.0, 0.0, 0.0]),
                                                 ("solo12_balance", "base", [0.0, 0.3, 0.2])])
 def test_an_out_of_reach_target_below_leaves_the_com_where_it_is(name, task, offset):
-    robot, stack, contacts = _shipped(name)
-    ctl = wbqp.IKController(robot, stack)
-    q = robot.home()
-    c0 = robot.com(q)
-    target = robot.frame_placement(stack.task(task).distal_link, q)
-    target.translation = target.translation + offset
-    stack.task(task).set_target(target)
-    worst, moved = 0.0, 0.0
-    for _ in range(1500):
-        _, q = ctl.step(q)
-        worst = max(worst, float(np.linalg.norm(robot.com(q) - c0)))
-    moved = float(np.linalg.norm(robot.frame_position(stack.task(task).distal_link, q) - target.translation))
-    assert moved > 0.05  # out of reach: the target is not met
-    assert worst < 1e-5, worst
+    moved, _, distance = urdf_robots.out_of_reach(wbqp.load_stack(name), task, offset)  # 1.5 s at 1 kHz
+    assert distance > 0.05  # out of reach: the target is not met
+    assert moved < 1e-5, moved
