@@ -732,13 +732,18 @@ def m_laughs(ctx: Context, doc: Any) -> str:
     return f"description: laughs {width}^{levels}"
 
 
+def _set_top(ctx: Context, doc: Any, key: str, pool) -> str:
+    """The top-level ``key`` set to a value drawn from ``pool``."""
+    value = _draw(ctx.rng, pool)
+    if not isinstance(doc, dict):
+        return f"no mapping for {key}"
+    doc[key] = value
+    return f"{key}={_short(value)}"
+
+
 def m_dt(ctx: Context, doc: Any) -> str:
     """An extreme ``dt``: beyond int64, 1e300, 0, negative, tiny, not a number."""
-    value = _draw(ctx.rng, DT)
-    if not isinstance(doc, dict):
-        return "no mapping for dt"
-    doc["dt"] = value
-    return f"dt={_short(value)}"
+    return _set_top(ctx, doc, "dt", DT)
 
 
 def m_many_levels(ctx: Context, doc: Any) -> str:
@@ -768,11 +773,7 @@ def m_many_levels(ctx: Context, doc: Any) -> str:
 
 def m_damping(ctx: Context, doc: Any) -> str:
     """A damping block with a huge step limit, a negative λ, a level out of range or of another type."""
-    value = _draw(ctx.rng, DAMPING)
-    if not isinstance(doc, dict):
-        return "no mapping for damping"
-    doc["damping"] = value
-    return f"damping={_short(value)}"
+    return _set_top(ctx, doc, "damping", DAMPING)
 
 
 def m_robot(ctx: Context, doc: Any) -> str:
@@ -790,11 +791,7 @@ def m_robot(ctx: Context, doc: Any) -> str:
 
 def m_backend(ctx: Context, doc: Any) -> str:
     """Another backend (each valid one), or an unknown one."""
-    value = _draw(ctx.rng, BACKENDS)
-    if not isinstance(doc, dict):
-        return "no mapping for backend"
-    doc["backend"] = value
-    return f"backend={_short(value)}"
+    return _set_top(ctx, doc, "backend", BACKENDS)
 
 
 def m_levels(ctx: Context, doc: Any) -> str:
