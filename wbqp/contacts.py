@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInput
 from .terms import MAX_POSITION, finite_array, finite_float, finite_vector, key_error
 
 #: The keys of a contact's description (load_robot's ``contacts``, a stack file's ``robot.contacts``).
@@ -103,11 +102,9 @@ def make_geometry(robot, name: str, frame: str, *, surface: bool, point=None, po
     return ContactGeometry(name, frame, np.column_stack([corners, np.zeros(4)]) + c, c.copy(), True)
 
 
-def geometry_from_mapping(robot, name: str, spec) -> ContactGeometry:
-    """A contact from its description {frame, point | points | length, width, center}; a surface
-    unless it gives ``point`` or no geometry at all."""
-    if not isinstance(name, str) or not name:
-        raise InvalidInput(f"a contact's name is a non-empty string, got {name!r}")
+def add_from_mapping(robot, name: str, spec) -> ContactGeometry:
+    """Add the contact a mapping {frame, point | points | length, width, center} (or a frame name)
+    describes to ``robot`` (:meth:`wbqp.RobotModel.add_contact`, which decides point or surface)."""
     if isinstance(spec, str):
         spec = {"frame": spec}
     if not isinstance(spec, Mapping):
@@ -118,15 +115,13 @@ def geometry_from_mapping(robot, name: str, spec) -> ContactGeometry:
         raise key_error(str(bad[0]), f"contact {name!r}: unknown keys {bad}; valid: {', '.join(GEOMETRY_KEYS)}")
     if "frame" not in spec:
         raise key_error("frame", f"contact {name!r} needs a 'frame'")
-    surface = any(spec.get(k) is not None for k in ("points", "length", "width"))
-    return make_geometry(robot, name, spec["frame"], surface=surface,
-                         **{k: spec.get(k) for k in ("point", "points", "length", "width", "center")})
+    return robot.add_contact(name, spec["frame"], **{k: v for k, v in spec.items() if k != "frame"})
 
 
 def world_points(robot, contacts: Sequence[ContactGeometry]) -> np.ndarray:
     """The contacts' points in the world (Σk, 3) [m] at the robot's current configuration."""
     out = []
     for g in contacts:
-        M = robot.data.oMf[robot.frame_id(g.frame)]
+        M = robot.frame_placement(g.frame)
         out.append(g.points @ M.rotation.T + M.translation)
     return np.vstack(out) if out else np.zeros((0, 3))

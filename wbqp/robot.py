@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import _paths
-from .contacts import ContactGeometry, geometry_from_mapping, make_geometry, world_points
+from .contacts import ContactGeometry, add_from_mapping, make_geometry, world_points
 from .description import RobotDescription, WheelSpec, load_description
 from .errors import (DescriptionError, FrameNotFound, InvalidInput, JointNotFound, RobotNotFound, StateNotFound,
                      WbqpError, _cut, name_list)
@@ -601,7 +601,7 @@ def load_robot(name_or_path: str | Path, floating: bool = True, *, srdf: str | P
     sphere's centre, not its surface, lands on the ground.
 
     ``contacts``: {name: {frame, point | points | length, width, center}} (or {name: frame}), the
-    robot's contacts on frames (:attr:`RobotModel.contacts`, :func:`wbqp.contacts.geometry_from_mapping`).
+    robot's contacts on frames (:attr:`RobotModel.contacts`, :func:`wbqp.contacts.add_from_mapping`).
 
     Errors: :class:`wbqp.DescriptionError` (a missing or invalid file, a ``.xacro``, an unknown
     package), :class:`wbqp.RobotNotFound` (an unknown name), :class:`wbqp.errors.StateNotFound`,
@@ -621,7 +621,7 @@ def load_robot(name_or_path: str | Path, floating: bool = True, *, srdf: str | P
     robot = _load(name_or_path, floating, options)
     with _blame("contacts"):
         for name, spec in (contacts or {}).items():
-            robot.contacts[name] = geometry_from_mapping(robot, name, spec)
+            add_from_mapping(robot, name, spec)
     return robot
 
 

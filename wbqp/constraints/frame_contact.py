@@ -26,7 +26,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..contacts import ContactGeometry, make_geometry
+from ..contacts import ContactGeometry, make_geometry, world_points
 from ..errors import FrameNotFound, InvalidInput
 from ..tasks.frame import Frame
 
@@ -73,8 +73,7 @@ class FrameContact(Frame):
 
     def contact_points(self) -> np.ndarray:
         """The contact's points in the world (k, 3) [m] at the robot's current configuration."""
-        M = self.robot.frame_placement(self.frame)
-        return self.geometry.points @ M.rotation.T + M.translation
+        return world_points(self.robot, [self.geometry])
 
     # ------------------------------------------------------------------ the contact's life
     @Frame.active.setter

@@ -53,12 +53,10 @@ class CoMSupportPolygon(Constraint):
 
     def __init__(self, robot, name: str | None = "support_polygon", *, wheels: Sequence[str] | None = None,
                  contacts: Sequence[str] | None = None, margin: float = 0.05, gain: float = 20.0, active: bool = True):
-        super().__init__(robot, name, gain=gain, active=active)
-        self.margin = finite_float(margin, "margin", low=0.0, high=MAX_POSITION)
+        self._native = native.module().SupportPolygon(robot.nv, [], [])  # its points are set below
+        super().__init__(robot, name, gain=gain, active=active)  # the gain goes to the twin
+        self.margin = margin  # checked, and sent to the twin
         self._points_key = None
-        self._native = native.module().SupportPolygon(self.robot.nv, [], [])
-        self._native.set_gain(self._gain)
-        self._native.set_margin(self._margin)
         self.contacts = None if contacts is None else _contact_list(contacts, self.name)
         self.set_wheels(wheels)
 
@@ -144,8 +142,7 @@ class CoMSupportPolygon(Constraint):
     @margin.setter
     def margin(self, value: float) -> None:
         self._margin = finite_float(value, "margin", low=0.0, high=MAX_POSITION)
-        if self._native is not None:
-            self._native.set_margin(self._margin)
+        self._native.set_margin(self._margin)
 
     def _points(self) -> np.ndarray:
         frames, offsets = self._point_set()

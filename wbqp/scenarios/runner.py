@@ -413,8 +413,7 @@ class _LimitWatch:
 
     def __init__(self, robot):
         idx = [robot.q_index(n) for n in robot.actuated_joint_names]
-        self.q = np.array([i.start for i, n in zip(idx, robot.actuated_joint_names)
-                           if i.stop - i.start == 1], dtype=int)
+        self.q = np.array([i.start for i in idx if i.stop - i.start == 1], dtype=int)  # continuous joints have none
         self.lo, self.hi = robot.model.lowerPositionLimit[self.q], robot.model.upperPositionLimit[self.q]
         self.worst = 0.0
 
