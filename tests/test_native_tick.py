@@ -163,7 +163,7 @@ STACK_FILES = sorted(wbqp._paths.available_stacks())
 
 def test_every_shipped_stack_file_is_run_below():
     assert STACK_FILES == ["bench_reference", "bench_reference_conflict", "centauro_balance", "centauro_pelvis",
-                           "centauro_wheeled", "panda_reach", "solo12_balance", "talos_balance"]
+                           "centauro_reach", "centauro_wheeled", "panda_reach", "solo12_balance", "talos_balance"]
 
 
 @pytest.mark.parametrize("stack_file", ["panda_reach", "solo12_balance", "talos_balance"])
@@ -175,7 +175,7 @@ def test_the_urdf_robots_compiled_tick_equals_the_oracle(stack_file):
 
 
 @pytest.mark.parametrize("stack_file", ["bench_reference", "bench_reference_conflict", "centauro_balance",
-                                        "centauro_pelvis"])
+                                        "centauro_pelvis", "centauro_reach"])
 def test_the_compiled_tick_equals_the_oracle_over_2000_ticks(robot, stack_file):
     worst, _ = _run(robot, stack_file, 2000)
     assert worst < TOL, f"{stack_file}: max |q̇ − q̇_oracle| = {worst:.3g}"

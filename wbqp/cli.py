@@ -1,4 +1,5 @@
-"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``, ``wbqp run SCENARIO --out DIR``,
+"""The ``wbqp`` command line: ``wbqp model NAME|PATH``, ``wbqp stack NAME|PATH``,
+``wbqp run SCENARIO --out DIR [--view] [--video FILE]``, ``wbqp view STACK|RESULTS_DIR [--video FILE]``,
 ``wbqp bench --out DIR [--ticks N] [--quick]`` (the benchmark suite, from a source checkout)."""
 
 from __future__ import annotations
@@ -62,16 +63,93 @@ def _stack_summary(target: str) -> str:
                       repr(stack), "", "after one tick at home:", str(ctrl.report())])
 
 
-def _run_scenario(target: str, out: str, time_scale: float) -> str:
+def _run_scenario(args) -> str:
     import json
     import os
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames on a headless machine (read when mujoco is imported)
     from .scenarios import run_scenario
 
-    result = run_scenario(target, out=out, time_scale=time_scale, progress=True)
-    return (json.dumps(result.metrics, indent=2) + f"\nwritten to {out}/metrics.json and {out}/*.png\n"
+    if args.view or args.video:
+        _check_view_extra(video=bool(args.video))
+    result = run_scenario(args.scenario, out=args.out, time_scale=args.time_scale, progress=True)
+    text = (json.dumps(result.metrics, indent=2) + f"\nwritten to {args.out}/metrics.json, trajectory.npz and *.png\n"
             + result.real_time())
+    if args.video:
+        text += "\n" + _videos(result.trajectories, result.robot, args.video, args.fps)
+    if args.view:
+        print(text, flush=True)
+        _replay(args.out, args.host, args.port, None)
+        return ""
+    return text
+
+
+def _check_view_extra(video: bool = False) -> None:
+    """Fail before a long run, not after it, when the viewer's packages are missing."""
+    import importlib.util
+
+    missing = [m for m in (("imageio_ffmpeg", "imageio") if video else ("viser",)) if importlib.util.find_spec(m) is None]
+    if missing:
+        from .errors import MissingDependency
+
+        raise MissingDependency(f"{' and '.join(missing)} not installed: pip install \"wbqp[view]\"")
+
+
+def _videos(trajectories: dict, robot, target: str, fps: float) -> str:
+    """One video per mode: ``target`` itself for one mode, else ``<stem>_<mode><suffix>``."""
+    from pathlib import Path
+
+    from .viewer.video import write_video
+
+    target, lines = Path(target), []
+    for mode, tr in trajectories.items():
+        path = target if len(trajectories) == 1 else target.with_name(f"{target.stem}_{mode}{target.suffix}")
+        write_video(tr, robot, path, fps=fps)
+        lines.append(f"video of {mode}: {path} ({tr.duration:.1f} s at {fps:g} fps)")
+    return "\n".join(lines)
+
+
+def _replay(results: str, host: str, port: int | None, duration: float | None) -> None:
+    from .viewer.replay import Replay
+
+    replay = Replay(results, host=host, port=port)
+    print(f"replay of {replay.file.path} ({', '.join(replay.file.modes)}) at {replay.url}  (Ctrl-C to stop)", flush=True)
+    try:
+        replay.run(duration)
+    finally:
+        replay.close()
+
+
+def _view(args) -> str:
+    """``wbqp view``: a results folder (or trajectory.npz) is replayed or rendered; anything else is a stack, run live."""
+    import os
+    from pathlib import Path
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    target = Path(args.target)
+    recorded = target.is_dir() or target.suffix == ".npz"
+    if args.video:
+        if not recorded:
+            raise WbqpError(f"--video renders a recorded run: give a results folder of `wbqp run FILE --out DIR` "
+                            f"(it holds trajectory.npz), not {args.target!r}")
+        _check_view_extra(video=True)
+        from .scenarios.trajectory import load_trajectory
+        from .viewer.replay import trajectory_robot
+
+        file = load_trajectory(target)
+        trajectories = file.trajectories if args.mode is None else {args.mode: file.mode(args.mode)}
+        return _videos(trajectories, trajectory_robot(file), args.video, args.fps)
+    _check_view_extra()
+    if recorded:
+        _replay(args.target, args.host, args.port, args.duration)
+        return ""
+    from .viewer.live import serve
+
+    def ready(viewer) -> None:
+        print(f"live view of {args.target} at {viewer.url}  (Ctrl-C to stop)", flush=True)
+
+    _, stats = serve(args.target, host=args.host, port=args.port, duration=args.duration, ready=ready)
+    return f"live loop: {stats.summary()}"
 
 
 def _bench(argv: list[str]) -> int:
@@ -103,6 +181,17 @@ def main(argv: list[str] | None = None) -> int:
     p_run.add_argument("--out", required=True, help="output directory (created)")
     p_run.add_argument("--time-scale", type=float, default=1.0,
                        help="scale every hold and duration (e.g. 0.25 for a quick look); default 1")
+    p_run.add_argument("--view", action="store_true", help="then replay the run in the browser (wbqp[view])")
+    p_run.add_argument("--video", metavar="FILE", help="also write a video (.mp4 or .gif; one per mode: FILE_<mode>)")
+    p_view = sub.add_parser("view", help="the browser viewer: a stack live, or a results folder replayed (wbqp[view])")
+    p_view.add_argument("target", help="a stack-file name or path (live), or a results folder / trajectory.npz (replay)")
+    p_view.add_argument("--video", metavar="FILE", help="render a results folder to a video (.mp4 or .gif) instead")
+    p_view.add_argument("--mode", help="with --video: only this mode of the run")
+    p_view.add_argument("--duration", type=float, help="stop after this many seconds (default: Ctrl-C)")
+    for p in (p_run, p_view):
+        p.add_argument("--host", default="127.0.0.1", help="the address the page is served on; default 127.0.0.1")
+        p.add_argument("--port", type=int, help="the page's port; default: a free one")
+        p.add_argument("--fps", type=float, default=30.0, help="video frames per second; default 30")
     # the suite parses its own options (benchmarks/suite.py): `wbqp bench --help` lists them
     sub.add_parser("bench", add_help=False, help="the benchmark suite (from a source checkout): "
                    "wbqp bench --out DIR [--ticks N] [--quick]; --help for its options")
@@ -115,8 +204,10 @@ def main(argv: list[str] | None = None) -> int:
             print(_model_summary(args.robot))
         elif args.command == "stack":
             print(_stack_summary(args.stack))
-        elif args.command == "run":
-            print(_run_scenario(args.scenario, args.out, args.time_scale))
+        elif args.command in ("run", "view"):
+            text = _run_scenario(args) if args.command == "run" else _view(args)
+            if text:
+                print(text)
         elif args.command == "bench":
             return _bench(rest)
     except WbqpError as exc:

@@ -125,3 +125,13 @@ def world_points(robot, contacts: Sequence[ContactGeometry]) -> np.ndarray:
         M = robot.frame_placement(g.frame)
         out.append(g.points @ M.rotation.T + M.translation)
     return np.vstack(out) if out else np.zeros((0, 3))
+
+
+def hull_xy(points: np.ndarray) -> np.ndarray:
+    """The convex hull of points (k, 2) [m], counter-clockwise; fewer than 3 points, or points on a line, as they are."""
+    pts = np.asarray(points, dtype=float)
+    if len(pts) < 3 or np.linalg.matrix_rank(pts - pts.mean(axis=0), tol=1e-9) < 2:
+        return pts
+    from scipy.spatial import ConvexHull
+
+    return pts[ConvexHull(pts).vertices]  # scipy gives 2-D hull vertices counter-clockwise

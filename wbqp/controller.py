@@ -76,12 +76,17 @@ class Report:
                 return r
         raise InvalidInput(f"no term {name!r} in the report; terms: {[r.name for r in self.terms]}")
 
-    def __str__(self) -> str:
-        rows = [("term", "level", "weight", "error", "residual")]
+    def rows(self) -> list[tuple[str, str, str, str, str]]:
+        """The status table's rows as text: (term, level, weight, errors with units, residual)."""
+        rows = []
         for r in self.terms:
             errs = "; ".join(f"{lab + ' ' if lab else ''}{val:.3g} {unit}".strip() for lab, val, unit in r.errors) or "-"
             w = "hard" if r.level is None else (f"{r.weight:g}" if np.ndim(r.weight) == 0 else "per-row")
             rows.append((r.name, "hard" if r.level is None else str(r.level), w, errs, f"{r.residual:.2e}"))
+        return rows
+
+    def __str__(self) -> str:
+        rows = [("term", "level", "weight", "error", "residual"), *self.rows()]
         widths = [max(len(row[i]) for row in rows) for i in range(5)]
         lines = ["  ".join(c.ljust(widths[i]) for i, c in enumerate(row)).rstrip() for row in rows]
         lines.insert(1, "  ".join("-" * w for w in widths))

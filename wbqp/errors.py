@@ -132,3 +132,7 @@ class StackFileError(WbqpError):
         where = _cut(self.path, 160) + (f", task {_cut(repr(task), 60)}" if task else "") + \
             (f", key {_cut(repr(key), 60)}" if key else "")
         super().__init__(f"{where}: {_cut(message, MESSAGE_LIMIT - len(where) - 2)}")
+
+
+class MissingDependency(WbqpError, ImportError):
+    """An optional part of wbqp whose packages are not installed; the message says which extra to install."""

@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import _paths
-from .contacts import ContactGeometry, add_from_mapping, make_geometry, world_points
+from .contacts import ContactGeometry, add_from_mapping, hull_xy, make_geometry, world_points
 from .description import RobotDescription, WheelSpec, load_description
 from .errors import (DescriptionError, FrameNotFound, InvalidInput, JointNotFound, RobotNotFound, StateNotFound,
                      WbqpError, _cut, name_list)
@@ -424,12 +424,7 @@ class RobotModel:
         if chosen:
             self._at(q)
             pts = np.vstack([pts, world_points(self, chosen)[:, :2]])
-        if len(pts) < 3 or np.linalg.matrix_rank(pts - pts.mean(axis=0), tol=1e-9) < 2:
-            return pts
-        from scipy.spatial import ConvexHull
-
-        hull = ConvexHull(pts)
-        return pts[hull.vertices]  # scipy gives 2-D hull vertices counter-clockwise
+        return hull_xy(pts)
 
     def _contact(self, name) -> ContactGeometry:
         if isinstance(name, ContactGeometry):

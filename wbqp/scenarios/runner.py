@@ -88,6 +88,9 @@ class ScenarioResult:
     frames: dict = field(default_factory=dict)  # mode → (mujoco.MjModel, [(label, qpos)]) for rendering
     #: mode → (simulated time [s], wall time of its loop [s]): the loop's speed (not in the metrics, which repeat)
     timing: dict = field(default_factory=dict)
+    #: mode → :class:`wbqp.scenarios.trajectory.Trajectory`, sampled at 100 Hz (written as trajectory.npz)
+    trajectories: dict = field(default_factory=dict)
+    robot: object = None  # the RobotModel it ran on
 
     def real_time(self) -> str:
         """One line per mode: simulated time, wall time and their ratio (≥ 1: faster than real time)."""
@@ -185,8 +188,6 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
     ``robot``: a :class:`wbqp.RobotModel`; None loads the file's ``robot``, or CENTAURO without one.
     ``time_scale`` < 1 shortens every hold and duration (the CI's short versions).
     """
-    from ..robot import load_robot
-
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     if not _positive(time_scale):
         raise InvalidInput(f"time_scale must be a positive number, got {time_scale!r}")
@@ -195,17 +196,8 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
                            f"{HELD_WINDOW:g} s over which a step must be held")
     if sc.kind == "com_circle" and sc.params["duration"] * time_scale < 0.1:
         raise InvalidInput(f"{sc.path}: duration × time_scale must be at least 0.1 s")
-    if robot is None and sc.robot is not None:
-        from ..stackfile import load_robot_spec
-
-        robot = load_robot_spec(sc.path, sc.robot)
-    if robot is None:  # the stack file's robot, else CENTAURO
-        from ..stackfile import load_robot_spec, read_yaml, resolve_stack_path
-
-        stack_path = resolve_stack_path(sc.stack)
-        spec = read_yaml(stack_path)
-        named = spec.get("robot") if isinstance(spec, dict) else None
-        robot = load_robot_spec(stack_path, named) if named is not None else load_robot("centauro")
+    if robot is None:
+        robot = scenario_robot(sc)
     from .wheeled import WheeledRun
 
     series_elastic = [m for m in sc.modes if m in MODES]
@@ -213,19 +205,34 @@ def run_scenario(scenario, robot=None, out: Path | None = None, time_scale: floa
         raise InvalidInput(f"{sc.path}: modes {series_elastic} simulate series-elastic joints, which need a robot.yaml "
                            f"description; robot {robot.name!r} (a URDF) runs the modes {KINEMATIC!r} and {SIMULATED!r}")
     runs = {"pelvis_height": _PelvisRun, "com_circle": _CircleRun, "wheeled": WheeledRun, "reach": _ReachRun}
-    metrics, series, frames, timing = {}, {}, {}, {}
+    metrics, series, frames, timing, trajectories = {}, {}, {}, {}, {}
     for mode in sc.modes:
         run = runs[sc.kind](robot, sc, mode, time_scale, progress)
         start = time.perf_counter()
         metrics[mode], series[mode] = run.execute()
         wall = time.perf_counter() - start
+        run.recorder.after_tick(last=True)  # the last tick's state, whatever the sampling left
+        trajectories[mode] = run.recorder.trajectory(mode)
         timing[mode] = (run.sim.time if run.sim is not None else run.ctrl.t + run.ctrl.dt, wall)
         frames[mode] = (run.sim.model if run.sim is not None else robot.mujoco_model(), run.frames)
     metrics = {"time_scale": time_scale, **metrics}
-    result = ScenarioResult(sc, metrics, series, frames, timing)
+    result = ScenarioResult(sc, metrics, series, frames, timing, trajectories, robot)
     if out is not None:
         write_outputs(result, Path(out))
     return result
+
+
+def scenario_robot(sc: Scenario):
+    """The robot a scenario runs on: the file's ``robot``, else its stack file's, else CENTAURO."""
+    from ..robot import load_robot
+    from ..stackfile import load_robot_spec, read_yaml, resolve_stack_path
+
+    if sc.robot is not None:
+        return load_robot_spec(sc.path, sc.robot)
+    stack_path = resolve_stack_path(sc.stack)
+    spec = read_yaml(stack_path)
+    named = spec.get("robot") if isinstance(spec, dict) else None
+    return load_robot_spec(stack_path, named) if named is not None else load_robot("centauro")
 
 
 class _Run:
@@ -242,6 +249,9 @@ class _Run:
         self.log: dict[str, list] = {}
         self.frames: list[tuple[str, np.ndarray]] = []  # (label, MuJoCo qpos) snapshots
         self.sim = None
+        from .trajectory import Recorder
+
+        self.recorder = Recorder(self)  # trajectory.npz: sampled at 100 Hz by after_tick()
         if mode == KINEMATIC:
             from ..mujoco_map import JointMap
 
@@ -288,6 +298,7 @@ class _Run:
         qdot, self.q_d = self.ctrl.step(self.q_d)
         if self.sim is not None:
             self.sim.step(self.q_d, qdot)
+        self.recorder.after_tick()
         return qdot
 
     def measured(self) -> np.ndarray:
@@ -460,10 +471,14 @@ class _ReachRun(_Run):
 
 
 def write_outputs(result: ScenarioResult, out: Path) -> None:
-    """``out/metrics.json`` and the plots (PNG) of a scenario result."""
+    """``out/metrics.json``, ``out/trajectory.npz`` (:mod:`wbqp.scenarios.trajectory`) and the plots (PNG)."""
     out.mkdir(parents=True, exist_ok=True)
     meta = {"scenario": str(result.scenario.path), "kind": result.scenario.kind, "stack": result.scenario.stack}
     (out / "metrics.json").write_text(json.dumps({**meta, **result.metrics}, indent=2))
+    if result.trajectories:
+        from .trajectory import FILE, save_trajectory
+
+        save_trajectory(out / FILE, result.scenario, result.robot, result.trajectories)
     from . import plots
 
     plots.write(result, out)

@@ -186,6 +186,7 @@ class WheeledRun(_Run):
             if self.sim is not None:
                 self.sim.step(self.q_d, qdot)
             q = self.q_d if self.sim is None else self.sim.measured_q()
+            self.recorder.after_tick(q)
             self._measure(q, P, qdot, seg)
             self._contact_check(q)
             n += 1
@@ -269,6 +270,7 @@ class WheeledRun(_Run):
                         q = self.sim.measured_q()
                     else:
                         q = self.q_d
+                    self.recorder.after_tick(q)
                     rows.append(self._measure(q, P, qdot, i))
                     self._contact_check(q)
                     k_all += 1

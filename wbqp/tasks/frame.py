@@ -129,6 +129,17 @@ class Frame(Task):
             raise InvalidInput(f"{self.name}: the target rotation is not a rotation matrix: {R.tolist()}")
         self._native.set_rotation_target(R)
 
+    def target_in_world(self, q: np.ndarray) -> pin.SE3 | None:
+        """The target pose in the world at configuration ``q`` (its base frame's pose there); a part the
+        task leaves free (position or orientation) is the frame's own. None until a target is held or set."""
+        p, R = self.p_des, self.R_des
+        if p is None and R is None:
+            return None
+        base = pin.SE3.Identity() if self.base_link == "world" else self.robot.frame_placement(self.base_link, q)
+        here = base.inverse() * self.robot.frame_placement(self.distal_link, q)
+        return base * pin.SE3(np.asarray(R if R is not None else here.rotation),
+                              np.asarray(p if p is not None else here.translation))
+
     def set_target(self, value, velocity=None) -> None:
         """Target pose in the base frame: a pin.SE3, a 4×4 transform, a position (3,) or a rotation (3, 3).
 
