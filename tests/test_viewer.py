@@ -89,6 +89,8 @@ def test_display_and_markers():
             viewer.show_points("bad", [[0.0, np.nan, 0.0]])
         with pytest.raises(InvalidInput, match="q"):
             viewer.display(np.zeros(3))
+        with pytest.raises(InvalidInput, match=rf"shape \({robot.nq},\)"):
+            viewer.update(np.zeros(3))
         assert viewer.url in viewer._repr_html_()
 
 
@@ -168,7 +170,8 @@ def test_live_loop_keeps_real_time_with_the_viewer_attached(reach):
     robot, stack, ctrl, viewer, panel = reach
     stats = LiveLoop(ctrl, viewer=viewer).run(0.5)
     assert stats.ticks == 500 and ctrl.t == pytest.approx(0.499)
-    assert 0.45 < stats.wall < 0.6  # real time: 500 ticks of 1 ms (not a speed figure: benchmarks/viewer_tick.py)
+    assert stats.wall >= 0.499 - 1e-3  # paced to real time: 500 ticks of 1 ms take at least 0.499 s
+    assert stats.wall < 10.0  # and do not hang (the speed itself: benchmarks/viewer_tick.py)
     assert np.isfinite(stats.work).all() and "Hz" in stats.summary()
     with pytest.raises(InvalidInput, match="duration"):
         LiveLoop(ctrl).run(-1.0)

@@ -95,9 +95,10 @@ class Viewer:
         nb = len(self.geometry.bodies)
         self._shown = (np.full((nb, 3), np.inf), np.full((nb, 4), np.inf))  # the poses on the page
         self._markers: dict[str, object] = {}
-        self._pending: np.ndarray | None = None  # the newest q handed over by update()
+        self._handed = np.zeros(robot.nq)  # the newest q handed over by update(), not drawn yet if _fresh
+        self._fresh = False
         self._extras: dict = {}  # the panel's reads not drawn yet
-        self._extras_lock = threading.Lock()
+        self._handover = threading.Lock()
         self._wake = threading.Event()
         self._closed = threading.Event()
         self._thread: threading.Thread | None = None
@@ -215,11 +216,14 @@ class Viewer:
     def update(self, q: np.ndarray) -> None:
         """Hand ``q`` (nq,) [pinocchio order] to the drawing thread and return; with a controller attached,
         first apply the page's pending changes and take the markers' state (call it after each tick)."""
+        if getattr(q, "shape", None) != (self.robot.nq,):
+            raise InvalidInput(f"q must be an array of shape ({self.robot.nq},), got {np.shape(q)}")
         extras = self.panel.sync(q) if self.panel is not None else None
-        if extras:
-            with self._extras_lock:  # kept until drawn: a later tick's update must not drop them
+        with self._handover:  # a copy into a buffer of the viewer's: the tick allocates nothing here
+            self._handed[:] = q
+            self._fresh = True
+            if extras:  # kept until drawn: a later tick's update must not drop them
                 self._extras.update(extras)
-        self._pending = np.array(q, dtype=float)
         self._wake.set()
         if self._thread is None:
             self._thread = threading.Thread(target=self._run, name="wbqp-viewer", daemon=True)
@@ -231,10 +235,10 @@ class Viewer:
             if not self._wake.wait(timeout=0.5):
                 continue
             self._wake.clear()
-            q = self._pending
-            if q is None:
-                continue
-            with self._extras_lock:
+            with self._handover:
+                if not self._fresh:
+                    continue
+                q, self._fresh = self._handed.copy(), False
                 extras, self._extras = self._extras, {}
             try:
                 with self._lock:
