@@ -34,11 +34,13 @@ if CHROMIUM is None:
                 allow_module_level=True)
 
 SIZE = (1200, 800)  # pixels
+DRAWN = 10.0  # the least standard deviation of a drawn page's centre [grey levels]; an empty one is white
 
 
-def screenshot(url: str, path: Path, settle: float = 6.0) -> np.ndarray:
-    """Load ``url`` in headless chromium, let it draw for ``settle`` s once the page is up, and return the
-    screenshot (h, w, 3) uint8 (also written to ``path``). Taken through the DevTools protocol, in real time."""
+def screenshot(url: str, path: Path, settle: float = 6.0, robot: bool = True) -> np.ndarray:
+    """Load ``url`` in headless chromium and return a screenshot (h, w, 3) uint8 (also written to ``path``), taken
+    through the DevTools protocol in real time: ``settle`` s after the page has loaded; for a page with a robot
+    (``robot``), once its centre is drawn (software WebGL on a busy machine can take longer), at most 120 s."""
     import base64
     import json
     import time
@@ -76,8 +78,14 @@ def screenshot(url: str, path: Path, settle: float = 6.0) -> np.ndarray:
             wait_for(lambda: call(1, "Runtime.evaluate", expression="document.readyState")["result"]["value"]
                      == "complete", timeout=60.0, what="the page to load")
             time.sleep(settle)  # the client connects, receives the scene and draws it (software WebGL)
-            shot = call(2, "Page.captureScreenshot", format="png")
-        path.write_bytes(base64.b64decode(shot["data"]))
+            end, i = time.monotonic() + 120.0, 2
+            while True:
+                data = base64.b64decode(call(i, "Page.captureScreenshot", format="png")["data"])
+                if not robot or centre(iio.imread(data)[..., :3]).std() > DRAWN or time.monotonic() > end:
+                    break  # the checks below say whether it was drawn
+                i += 1
+                time.sleep(2.0)
+        path.write_bytes(data)
     finally:
         proc.terminate()
         try:
@@ -106,14 +114,15 @@ def empty(tmp_path_factory) -> np.ndarray:
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        return centre(screenshot(f"http://127.0.0.1:{server.get_port()}", tmp_path_factory.mktemp("shots") / "empty.png"))
+        return centre(screenshot(f"http://127.0.0.1:{server.get_port()}", tmp_path_factory.mktemp("shots") / "empty.png",
+                                 robot=False))
     finally:
         server.stop()
 
 
 def _check_drawn(image: np.ndarray, empty: np.ndarray) -> None:
     c = centre(image)
-    assert c.std() > 10.0, f"the centre of the page is blank (std {c.std():.1f})"
+    assert c.std() > DRAWN, f"the centre of the page is blank (std {c.std():.1f})"
     differs = np.abs(c - empty).max(axis=2) > 30.0
     assert differs.mean() > 0.02, f"only {differs.mean():.2%} of the centre differs from the empty scene"
 
