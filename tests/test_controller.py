@@ -363,3 +363,19 @@ def test_out_of_reach_hands_give_up_nothing_of_level_one(robot):
     conflict, speed = _level_one_track(robot, "bench_reference_conflict", 400)
     assert np.abs(conflict - ref).max() <= 1e-6
     assert speed < 3.0  # rad/s: no joint driven to its velocity limit (the undamped hands reach 20 rad/s, alternating)
+
+
+def test_a_report_without_residuals_has_the_same_errors_and_costs(robot):
+    stack = wbqp.load_stack("centauro_balance", robot)
+    ctrl = wbqp.IKController(robot, stack)
+    _, q = ctrl.step(robot.home())
+    stack.task("com").set_target(robot.com(q) + [0.02, 0.0, 0.0])
+    ctrl.step(q)
+    light = ctrl.report(residuals=False)
+    assert all(np.isnan(t.residual) for t in light.terms)
+    full = ctrl.report()
+    assert [t.errors for t in light.terms] == [t.errors for t in full.terms] and light.level_costs == full.level_costs
+    assert all(np.isfinite(t.residual) for t in full.terms)
+    assert ctrl.report(residuals=False) is full  # the full report, once made, serves both
+    ctrl.step(q)
+    assert ctrl.report(residuals=False) is not full  # a new tick, a new report

@@ -129,7 +129,8 @@ class IKController:
         self.solver = Solver(self.backend, on_failure=on_failure, **backend_options)
         self.t = 0.0
         self.qdot = np.zeros(robot.nv)
-        self._report: Report | None = None
+        self._report: Report | None = None  # the last tick's report, made when asked (with residuals)
+        self._light: Report | None = None  # the same without residuals
         self._ticked = False
         backend = self.solver.backend
         compiled = isinstance(backend, NativeBackend) and backend.module is native.module()
@@ -163,7 +164,7 @@ class IKController:
         t4 = time.perf_counter()
         self._last = (numbers, x, status, info, {"update": t1 - t0, "assemble": t2 - t1, "solve": t3 - t2,
                                                           "integrate": t4 - t3, "total": t4 - t0})
-        self._report = None
+        self._report = self._light = None
         self._ticked = True
         if out is not None:
             out[0][:] = x
@@ -205,7 +206,7 @@ class IKController:
             info["error"] = str(exc)
         self.robot._moved_to(q)
         self._last = (numbers, None, status, info, {"tick": time.perf_counter() - t0, "total": time.perf_counter() - t0})
-        self._report = None
+        self._report = self._light = None
         self._ticked = True
         self.qdot = x.copy() if out is None else x
         if out is not None:
@@ -253,29 +254,43 @@ class IKController:
         info["levels"] = levels  # the level costs are computed by report(), when asked
         return sol.x, status, info
 
-    def report(self) -> Report:
-        """The last tick's report: per-term errors with units and residuals, level costs, timings [s]."""
+    def report(self, residuals: bool = True) -> Report:
+        """The last tick's report: per-term errors with units and residuals, level costs, timings [s].
+
+        ``residuals=False`` leaves each term's residual NaN: about half the cost of a report (each
+        term's rows are read back for it), for a caller that shows only the errors (the viewer's table,
+        trajectory.npz). A report with residuals, once made for a tick, serves both.
+        """
         if not self._ticked:
             raise InvalidInput("no tick yet: call step(q) first")
+        if not residuals and self._report is None:
+            if self._light is None:
+                self._light = self._make_report(residuals=False)
+            return self._light
         if self._report is None:
-            numbers, x, status, info, timings = self._last
-            if x is None:  # the compiled tick: its command, and the core's figures and costs (a failed tick: none)
-                x = self.qdot
-                core = self._tick.core.info()
-                c = core.pop("costs")
-                info = {**core, **info}
-                ok = "error" not in info and len(c) == len(numbers)
-                costs = {k: float(v) if ok else 0.0 for k, v in zip(numbers, c if ok else numbers)}
-            else:
-                levels = info.get("levels")
-                costs = ({k: lvl.cost(x) for k, lvl in zip(numbers, levels)} if levels is not None
-                         else {k: 0.0 for k in numbers})
-            terms = []
-            for term in self.stack.tasks() + self.stack.constraints():
-                if not term.active:
-                    continue
-                terms.append(TermReport(term.name, term.describe(), self.stack.level_of(term.name),
-                                        self.stack.weight(term.name), term.errors(), _residual(term, x)))
-            self._report = Report(self.t, self.solver.backend.name, terms, costs, status, timings,
-                                  {k: v for k, v in info.items() if k != "levels"})
+            self._report = self._make_report(residuals=True)
         return self._report
+
+    def _make_report(self, residuals: bool) -> Report:
+        """A new report of the last tick (``residuals``: each term's, else NaN)."""
+        numbers, x, status, info, timings = self._last
+        if x is None:  # the compiled tick: its command, and the core's figures and costs (a failed tick: none)
+            x = self.qdot
+            core = self._tick.core.info()
+            c = core.pop("costs")
+            info = {**core, **info}
+            ok = "error" not in info and len(c) == len(numbers)
+            costs = {k: float(v) if ok else 0.0 for k, v in zip(numbers, c if ok else numbers)}
+        else:
+            levels = info.get("levels")
+            costs = ({k: lvl.cost(x) for k, lvl in zip(numbers, levels)} if levels is not None
+                     else {k: 0.0 for k in numbers})
+        terms = []
+        for term in self.stack.tasks() + self.stack.constraints():
+            if not term.active:
+                continue
+            terms.append(TermReport(term.name, term.describe(), self.stack.level_of(term.name),
+                                    self.stack.weight(term.name), term.errors(),
+                                    _residual(term, x) if residuals else float("nan")))
+        return Report(self.t, self.solver.backend.name, terms, costs, status, timings,
+                      {k: v for k, v in info.items() if k != "levels"})

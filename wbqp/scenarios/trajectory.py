@@ -135,7 +135,7 @@ class Recorder:
             row[task.name] = np.full(7, np.nan) if T is None else pin.SE3ToXYZQUAT(T)
         for task in self.coms:
             row[task.name] = np.full(3, np.nan) if task.target is None else np.array(task.target, dtype=float)
-        report = run.ctrl.report()
+        report = run.ctrl.report(residuals=False)  # the errors and costs: residuals are not kept
         row["levels"] = report.level_costs
         errs = {}
         for term in report.terms:

@@ -20,10 +20,10 @@ applies them before the next one. A change the term refuses (an
 :class:`wbqp.errors.WbqpError`) is logged and shown on the page; the loop goes on.
 
 The markers' state is read in the loop's thread, each read on a tick of its own: the targets
-at 30 Hz of the controller's time (about 170 µs for centauro_reach's three), the report at
-10 Hz (about 370 µs, p99 660 µs) and the contact points at 10 Hz (about 60 µs): with a
-130 µs tick, each stays within the 1 ms of a 1 kHz loop. The drawing thread formats the table,
-takes the points' convex hull and sends it all.
+at 30 Hz of the controller's time (about 190 µs for centauro_reach's three), the report without
+residuals at 10 Hz (about 230 µs) and the contact points at 10 Hz (about 120 µs): with a
+150–220 µs tick, each stays within the 1 ms of a 1 kHz loop. The drawing thread formats the
+table, takes the points' convex hull and sends it all.
 """
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ class ControllerPanel:
         if t >= self._next_report:  # the report object is not changed after it is made: the drawing thread formats it
             self._next_report = t + REPORT_PERIOD
             com_target = next((np.array(c.target) for c in self._coms if c.active and c.target is not None), None)
-            return {"report": self.controller.report(), "com_target": com_target}
+            return {"report": self.controller.report(residuals=False), "com_target": com_target}
         if t >= self._next_contacts:
             self._next_contacts = t + REPORT_PERIOD
             return {"contacts": self._contact_points(q)}
