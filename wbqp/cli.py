@@ -86,13 +86,9 @@ def _run_scenario(args) -> str:
 
 def _check_view_extra(video: bool = False) -> None:
     """Fail before a long run, not after it, when the viewer's packages are missing."""
-    import importlib.util
+    from .viewer import require
 
-    missing = [m for m in (("imageio_ffmpeg", "imageio") if video else ("viser",)) if importlib.util.find_spec(m) is None]
-    if missing:
-        from .errors import MissingDependency
-
-        raise MissingDependency(f"{' and '.join(missing)} not installed: pip install \"wbqp[view]\"")
+    require(*(("imageio_ffmpeg", "imageio") if video else ("viser",)))
 
 
 def _videos(trajectories: dict, robot, target: str, fps: float) -> str:

@@ -15,31 +15,34 @@ from __future__ import annotations
 from ..errors import MissingDependency
 
 
-def _require(module: str) -> None:
+def require(*modules: str) -> None:
+    """Raise :class:`wbqp.errors.MissingDependency`, naming the extra, if any of ``modules`` is not installed."""
     import importlib.util
 
-    if importlib.util.find_spec(module) is None:
-        raise MissingDependency(f"the viewer needs {module!r}, which is not installed: pip install \"wbqp[view]\"")
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise MissingDependency(f"the viewer needs {' and '.join(map(repr, missing))}, not installed: "
+                                "pip install \"wbqp[view]\"")
 
 
 def __getattr__(name: str):
     if name in ("Viewer", "free_port"):
-        _require("viser")
+        require("viser")
         from . import viewer
 
         return getattr(viewer, name)
     if name in ("LiveLoop", "LoopStats", "serve"):
-        _require("viser")
+        require("viser")
         from . import live
 
         return getattr(live, name)
     if name == "Replay":
-        _require("viser")
+        require("viser")
         from .replay import Replay
 
         return Replay
     if name == "write_video":
-        _require("imageio_ffmpeg")
+        require("imageio_ffmpeg", "imageio")
         from .video import write_video
 
         return write_video

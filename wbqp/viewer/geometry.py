@@ -37,6 +37,11 @@ class GeomMesh:
     rgba: tuple[float, float, float, float]
 
 
+def robot_scene(robot):
+    """The compiled MuJoCo scene the viewer and the video draw: the robot's, with a URDF's visual meshes."""
+    return robot.mujoco_model(visual=True) if robot.description is None else robot.mujoco_model()
+
+
 class RobotGeometry:
     """The drawable geoms of ``robot``'s MuJoCo scene, and the body poses at a configuration.
 
@@ -48,7 +53,7 @@ class RobotGeometry:
         import mujoco
 
         if mj_model is None:
-            mj_model = robot.mujoco_model(visual=True) if robot.description is None else robot.mujoco_model()
+            mj_model = robot_scene(robot)
         self.model = mj_model
         self.data = mujoco.MjData(mj_model)
         self.jmap = robot.joint_map(mj_model)

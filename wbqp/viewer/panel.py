@@ -34,7 +34,6 @@ import logging
 import numpy as np
 import pinocchio as pin
 
-from ..contacts import hull_xy
 from ..errors import WbqpError
 from .viewer import _node, pose_arrays
 
@@ -172,10 +171,8 @@ class ControllerPanel:
                 self._gizmo(name, p, w)
             if "report" in extras:
                 self.status.content = report_markdown(extras["report"])
-            pts = extras.get("contacts")
-            if pts is not None and len(pts):
-                v.show_points("contacts", pts)
-                v.show_polygon(hull_xy(pts[:, :2]))
+            if "contacts" in extras:
+                v.show_contacts(extras["contacts"])
         v.show_com(com, self._markers.get("com_target"))
 
     def _gizmo(self, name: str, p, w) -> None:

@@ -146,8 +146,7 @@ class Replay:
 
                 robot.update(q)
                 pts.append(world_points(robot, list(robot.contacts.values())))
-            v.show_points("contacts", np.vstack(pts))
-            v.show_polygon(robot.support_polygon(q))
+            v.show_contacts(np.vstack(pts))  # the polygon from these points: not computed again
         self.status.content = status_markdown(tr, k)
         self._moving.slider = True
         try:

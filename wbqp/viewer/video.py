@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput
+from .geometry import robot_scene
 
 log = logging.getLogger(__name__)
 
@@ -66,7 +67,7 @@ def write_video(trajectory, robot, path, *, fps: float = 30.0, width: int = 640,
                            "set MUJOCO_GL=egl before mujoco is imported (wbqp run and wbqp view do)")
     if path.suffix.lower() == ".mp4":  # H.264 wants multiples of 16
         width, height = (-(-n // _BLOCK) * _BLOCK for n in (width, height))
-    model = robot.mujoco_model(visual=True) if robot.description is None else robot.mujoco_model()
+    model = robot_scene(robot)
     model.vis.headlight.ambient[:] = 0.35  # a light that moves with the camera: a robot far from the scene's
     model.vis.headlight.diffuse[:] = 0.55  # own lights (a drive) stays lit
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)

@@ -26,6 +26,7 @@ import threading
 import numpy as np
 import pinocchio as pin
 
+from ..contacts import hull_xy
 from ..errors import InvalidInput
 from .geometry import RobotGeometry
 
@@ -181,6 +182,13 @@ class Viewer:
                 self._markers[node] = self.server.scene.add_line_segments(node, segments, colors=color, thickness=0.008)
         return self._markers.get(node)
 
+    def show_contacts(self, points) -> None:
+        """Contact points (k, 3) [m, world] and their support polygon (the convex hull of their x, y)."""
+        pts = _points3(points, "contacts")
+        if len(pts):
+            self.show_points("contacts", pts)
+            self.show_polygon(hull_xy(pts[:, :2]))
+
     def show_com(self, com, target=None) -> None:
         """The CoM (3,) [m, world] as a red sphere with its ground projection, and its target (3,) if given."""
         c = _points3(np.asarray(com, dtype=float).reshape(1, 3), "com")[0]
@@ -243,9 +251,8 @@ class Viewer:
             try:
                 with self._lock:
                     self._draw_robot(q)
-                    com = pin.centerOfMass(self.robot.model, self._pin_data, q)
                 if self.panel is not None:
-                    self.panel.draw(extras, com)
+                    self.panel.draw(extras, pin.centerOfMass(self.robot.model, self._pin_data, q))
             except Exception:  # the page must not take the loop down; say what failed, once a frame
                 log.exception("viewer: drawing failed")
             self._closed.wait(period)
