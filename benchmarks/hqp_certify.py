@@ -22,7 +22,10 @@ plus ½λ²‖Zᵀx‖² when it is damped. When it has a step limit Δ, λ is r
 pass raises it: the smallest λ' ≥ λ that brings the row-space part of Zᵀx to Δ (ignoring the
 inequality rows). Each level is a convex QP in (z, s), solved by Clarabel, PIQP or proxsuite
 (``tests/hqp_problems._accurate_qp``), independently of the backends; the inequality rows are
-widened by 1e-10·(1 + |bound|), as in the slack reference.
+widened by 1e-10·(1 + |bound|), as in the slack reference. A recorded tick (``--sequence``) is
+judged on rows widened by 1e-13·(1 + |bound|) only, by the best of four solvers' points pulled back
+into that set (``certify_tick``, ``pulled_qp``): on saturated ticks 1e-10 alone buys the reference
+1e-5 of a level's cost.
 
 If every level k is within 1e-6·max(1, f_k*) of its minimum, x* is lexicographically optimal
 under the documented semantics. The argument is by induction: level 1's set is the hard rows',
@@ -165,9 +168,19 @@ def _bounded_least_squares(lvl, lam, Z, x, G, lo, hi) -> float:
     return lvl.cost(x + Z @ sol.x)
 
 
-def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tuple[int, str, float, float]]:
+def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray, *, band: float | None = None,
+            qp=None) -> list[tuple[int, str, float, float]]:
     """Per level: (level, kind, f_k(x), the minimum over the set the levels above leave at x, f_k(x)
-    itself when they leave no free coordinate, nan when its QP failed). kind: exact, damped or limited."""
+    itself when they leave no free coordinate, nan when its QP failed). kind: exact, damped or limited.
+
+    ``band`` (default :data:`BAND`) widens the inequality rows by band·(1 + |bound|); ``qp(P, q, G, h)``
+    (default ``tests.hqp_problems._accurate_qp``) solves each level's QP, RuntimeError when it cannot;
+    it may return (z, lower) instead (:func:`pulled_qp`): z a point of the set, lower (or None) a bound
+    from below on the QP's minimum; then a level whose z does not beat x by the sequences' tolerance
+    (REL_TOL, ABS_TOL) is judged by the bound, and gets nan when it is None or short of the tolerance.
+    :func:`certify_tick` passes :data:`TIGHT_BAND` and :func:`pulled_qp`."""
+    band = BAND if band is None else band
+    qp = _accurate_qp if qp is None else qp
     n = x.size
     Z = np.eye(n)
     if hard.A is not None:
@@ -201,21 +214,29 @@ def certify(levels: list[hqp.Level], hard: hqp.Level, x: np.ndarray) -> list[tup
             rows, lo, hi = [], [], []
             for C, l, u in ineq:
                 rows.append(np.hstack([C @ Z, np.zeros((C.shape[0], m))]))
-                lo.append(l - BAND * (1 + np.abs(l)) - C @ x)
-                hi.append(u + BAND * (1 + np.abs(u)) - C @ x)
-            if m:  # l ≤ C x − s ≤ u, unit rows, slacks at their weights
+                lo.append(l - band * (1 + np.abs(l)) - C @ x)
+                hi.append(u + band * (1 + np.abs(u)) - C @ x)
+            if m:  # l ≤ C x − s ≤ u, unit rows, slacks at their weights; s = s₀ + s', s₀ x's own violation
                 P[r:, r:] = np.diag((lvl.w_in[keep] * own_norms) ** 2)
+                cx = own_C @ x
+                s0 = cx - np.clip(cx, own_lower, own_upper)  # so that (z, s') = 0 is x itself
+                q[r:] += np.diag(P[r:, r:]) * s0
                 rows.append(np.hstack([own_C @ Z, -np.eye(m)]))
-                lo.append(own_lower - own_C @ x)
-                hi.append(own_upper - own_C @ x)
+                lo.append(own_lower - cx + s0)
+                hi.append(own_upper - cx + s0)
             P += 1e-14 * np.eye(r + m)
             G = np.vstack(rows) if rows else np.zeros((0, r + m))
             lo = np.concatenate(lo) if lo else np.zeros(0)
             hi = np.concatenate(hi) if hi else np.zeros(0)
             up, dn = np.isfinite(hi), np.isfinite(lo)
             try:
-                z = _accurate_qp(P, q, np.vstack([G[up], -G[dn]]), np.concatenate([hi[up], -lo[dn]]))
+                z = qp(P, q, np.vstack([G[up], -G[dn]]), np.concatenate([hi[up], -lo[dn]]))
+                bracket = isinstance(z, tuple)
+                z, lower = z if bracket else (z, None)
                 best = lvl.cost(x + Z @ z[:r])
+                tol = REL_TOL * abs(best) + ABS_TOL
+                if bracket and not lvl.cost(x) - best > tol and (lower is None or -lower > tol):
+                    best = np.nan  # no point that shows x is above the minimum, nor a bound that shows it is not
             except RuntimeError:
                 if m == 0 and lvl.A is not None:  # bounds only? then bounded least squares, on the rows themselves
                     best = _bounded_least_squares(lvl, lam, Z, x, G[:, :r], lo, hi)
@@ -273,6 +294,136 @@ def run(count: int, seed: int, every: bool, against: tuple[str, ...] = ("nullspa
 
 
 REL_TOL, ABS_TOL = 1e-6, 1e-8  # a recorded level fails when f_k(x) − f_k* > REL_TOL·|f_k*| + ABS_TOL
+#: How far a recorded tick's reference may move a row past its bound, ×(1 + |bound|). On saturated
+#: ticks the band itself buys the reference cost (2.5e8 of it per unit of band here): on
+#: tick 150 of the conflict variant (``benchmarks.hqp_capture --case conflict --ticks 600``), the
+#: posture level's recorded cost exceeds the reference by 0.251, 0.0251 and 0.00251 at bands 1e-9,
+#: 1e-10 (:data:`BAND`) and 1e-11, and by 2.5e-6 (3e-9 relative) at this one.
+TIGHT_BAND = 1e-14
+#: The bands :func:`certify_tick` tries, in turn, for a level the tighter one left without a verdict.
+TIGHT_BANDS = (TIGHT_BAND, 1e-13)
+#: How far past h⁺ a pulled-back point may be [the rows' units]: the round-off of G·z, no more.
+ROUND_OFF = 1e-15
+#: The solvers of :func:`pulled_qp`, with their options: two active-set methods first, which end on
+#: the vertex itself, then two interior-point methods.
+PULLED_SOLVERS = (("quadprog", {}), ("daqp", {"primal_tol": 1e-13}),
+                  ("clarabel", {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "max_iter": 500}),
+                  ("piqp", {"eps_abs": 1e-11, "eps_rel": 0.0}))
+
+
+def _proximal_quadprog(P, q, G, h, iterations: int = 100) -> tuple[np.ndarray, bool]:
+    """Proximal-point iterations z ← argmin ½zᵀPz + qᵀz + ½ε‖z − z_k‖² s.t. Gz ≤ h, each a strictly
+    convex QP for quadprog (P alone is often only semidefinite: a level's rows have less rank than its
+    free coordinates), ε = 1e-5·max(1, max|P|). (z, converged): converged when a step moves z by at most
+    1e-12·(1 + ‖z‖), where z is a fixed point of the map and so a minimiser of the QP itself."""
+    import quadprog
+
+    eps = 1e-5 * max(1.0, float(np.abs(P).max()))
+    Pe = P + eps * np.eye(q.size)
+    z = np.zeros(q.size)
+    for _ in range(iterations):
+        try:
+            z_next = quadprog.solve_qp(Pe, -(q - eps * z), -G.T, -h, 0)[0]
+        except ValueError:  # quadprog: inconsistent constraints, or a matrix it cannot factor
+            return z, False
+        step, z = float(np.linalg.norm(z_next - z)), z_next
+        if step <= 1e-12 * (1.0 + float(np.linalg.norm(z))):
+            return z, True
+    return z, False
+
+
+def _polished(G: np.ndarray, h: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """z moved onto the rows it has at their bounds (within 1e-10), by the least-norm correction, twice:
+    a solver's answer on a degenerate vertex misses them by its own tolerance (~1e-13)."""
+    for _ in range(2):
+        active = G @ z >= h - 1e-10
+        if not active.any():
+            break
+        z = z + np.linalg.lstsq(G[active], h[active] - G[active] @ z, rcond=None)[0]
+    return z
+
+
+def pulled_qp(P: np.ndarray, q: np.ndarray, G: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float | None]:
+    """min ½zᵀPz + qᵀz s.t. Gz ≤ h⁺ = max(h, 0), a set that holds z = 0 (the x being certified; a row
+    x violates keeps its value): the lowest objective among the answers of :func:`_proximal_quadprog`
+    and :data:`PULLED_SOLVERS`, each as it is and :func:`_polished`, first pulled back into the set
+    along the ray from 0 (t·z, the largest t ≤ 1 that keeps every row within :data:`ROUND_OFF`). So
+    the point returned is in the set whatever a solver's own tolerance: a level whose cost it beats
+    fails for certain. Returns (z, lower): lower the least objective among the answers their solvers
+    called solved (each the minimum over the set as that solver's tolerance widens it, so no more than
+    the minimum over the set itself), None when no solver did. ``certify`` passes a level when
+    −lower is within the tolerance, fails it when z beats x by more, and else gives no verdict."""
+    import qpsolvers
+
+    h = np.maximum(h, 0.0)
+    f = lambda z: 0.5 * z @ P @ z + q @ z  # noqa: E731
+    answers = [_proximal_quadprog(P, q, G, h)]
+    for name, options in PULLED_SOLVERS:
+        try:
+            sol = qpsolvers.solve_problem(qpsolvers.Problem(P, q, G if h.size else None, h if h.size else None),
+                                          solver=name, **options)
+        except Exception:  # noqa: BLE001 - a solver that refuses the problem (not positive definite) gives no candidate
+            continue
+        answers.append((sol.x, bool(sol.found)))
+    best, z_best, lower = 0.0, np.zeros(q.size), None
+    for answer, found in answers:
+        if answer is None or not np.all(np.isfinite(answer)):
+            continue
+        if found:  # a minimum over the set as the solver's tolerance widened it: a bound from below
+            lower = min(f(answer), 0.0 if lower is None else lower)
+        for z in (answer, _polished(G, h, answer)):
+            g = G @ z
+            over = g > h + ROUND_OFF
+            t = 1.0 if not over.any() else float(min(1.0, np.min((h[over] + ROUND_OFF) / g[over])))
+            if f(t * z) < best:
+                best, z_best = f(t * z), t * z
+    return z_best, lower
+
+
+#: The native backend's default hard_tol: a hard row holds within hard_tol·(1 + |bound|), normalised.
+HARD_TOL = 1e-9
+
+
+def hard_excess(hard: hqp.Level | None, x: np.ndarray) -> float:
+    """The hard rows' largest violation at x in the native backend's measure: per row, its violation
+    over ‖row‖ + |bound| (≤ :data:`HARD_TOL` is within hard_tol·(1 + |bound|) on the normalised row)."""
+    worst = 0.0
+    if hard is None:
+        return worst
+    if hard.A is not None and hard.A.shape[0]:
+        scale = np.linalg.norm(hard.A, axis=1) + np.abs(hard.b)
+        worst = max(worst, float(np.max(np.abs(hard.A @ x - hard.b) / np.where(scale > 0, scale, 1.0))))
+    if hard.C is not None and hard.C.shape[0]:
+        norms, cx = np.linalg.norm(hard.C, axis=1), hard.C @ x
+        for bound, over in ((hard.lower, hard.lower - cx), (hard.upper, cx - hard.upper)):
+            finite = np.isfinite(bound)
+            if finite.any():
+                scale = norms[finite] + np.abs(bound[finite])
+                worst = max(worst, float(np.max(over[finite] / np.where(scale > 0, scale, 1.0))))
+    return worst
+
+
+def certify_tick(levels: list[hqp.Level], hard: hqp.Level | None, x: np.ndarray):
+    """One recorded tick's verdict at x: (the levels above their optimum, as (level, kind, f_k(x), f_k*),
+    the levels without a verdict, as (level, kind)). Each QP by :func:`pulled_qp`, the rows widened by
+    :data:`TIGHT_BAND`, or by 1e-13 for a level still without a verdict. Not wider: what the band buys
+    grows with it, and at 1e-12 it fails Talos' hands level (``--case talos_limits --ticks 600``,
+    ticks 126, 138, 155) by 1e-6 to 5e-6 where 1e-13 and 1e-14 find nothing better. A level fails when
+    f_k(x) − f_k* > REL_TOL·|f_k*| + ABS_TOL."""
+    hard = hard if hard is not None else hqp.Level()
+    results = certify(levels, hard, x, band=TIGHT_BANDS[0], qp=pulled_qp)
+    for band in TIGHT_BANDS[1:]:  # the levels without a verdict, on a wider band (each level's set is read off x)
+        if not any(np.isnan(best) for *_, best in results):
+            break
+        wider = certify(levels, hard, x, band=band, qp=pulled_qp)
+        results = [w if np.isnan(r[3]) else r for r, w in zip(results, wider)]
+    above, no_verdict = [], []
+    for level, kind, f, best in results:
+        if np.isnan(best):
+            no_verdict.append((level, kind))
+        elif f - best > REL_TOL * abs(best) + ABS_TOL:
+            above.append((level, kind, f, best))
+    return above, no_verdict
 
 
 def certify_sequence(path, every: int = 1) -> tuple[dict, list[str]]:
@@ -285,7 +436,8 @@ def certify_sequence(path, every: int = 1) -> tuple[dict, list[str]]:
     + 1e-8. A tick is certified when no level fails and every level's reference QP gave a verdict;
     a level whose reference QP failed is counted in reference_failures (not a failure of the tick).
     The singular-value filter is not modelled by ``certify``: a level it damped is judged against
-    its exact optimum.
+    its exact optimum. Each tick goes through :func:`certify_tick` (rows widened by :data:`TIGHT_BAND`,
+    the QPs by :func:`pulled_qp`), not through the degenerate family's chain.
     """
     from wbqp.hqp import record
 
@@ -300,16 +452,13 @@ def certify_sequence(path, every: int = 1) -> tuple[dict, list[str]]:
                 unsolved.append(k)
                 lines.append(f"tick {tick.index}: the default solver failed ({exc})")
                 continue
-        hard = tick.hard if tick.hard is not None else hqp.Level()
-        above, verdicts = [], len(no_verdict)
-        for level, kind, f, best in certify(tick.levels, hard, x):
-            if np.isnan(best):
-                no_verdict.append((tick.index, level))
-                lines.append(f"tick {tick.index} level {level} ({kind}): reference QP failed, no verdict")
-                continue
-            if f - best > REL_TOL * abs(best) + ABS_TOL:
-                above.append(f"level {level} ({kind}) f = {f:.6g}, f* = {best:.6g}, "
-                             f"relative excess {(f - best) / max(abs(best), 1e-300):.2e}")
+        verdicts = len(no_verdict)
+        worse, missing = certify_tick(tick.levels, tick.hard, x)
+        for level, kind in missing:
+            no_verdict.append((tick.index, level))
+            lines.append(f"tick {tick.index} level {level} ({kind}): reference QP failed, no verdict")
+        above = [f"level {level} ({kind}) f = {f:.6g}, f* = {best:.6g}, "
+                 f"relative excess {(f - best) / max(abs(best), 1e-300):.2e}" for level, kind, f, best in worse]
         t = "" if tick.t is None else f" (t = {tick.t:.4f} s)"
         if above:
             failed.append(tick.index)

@@ -233,7 +233,10 @@ def test_joints_outside_their_limits_come_back_at_the_velocity_limits(robot):
             v = qdot[lim._v]
             assert np.all(np.abs(v) <= speed * (1 + 1e-6))  # the solver holds hard rows to ~1e-8 relative
             out = _outside(robot, lim, q)
-            assert np.all(v[out > 0] * np.sign(q[lim._q] - lim.q_max)[out > 0] <= 1e-12)  # towards the range
+            # towards the range, within the solver's hard_tol (1e-9 relative to the bound): a
+            # round-off of −2.5e-12 rad/s is left on one joint of case 184 by the cold path
+            away = v[out > 0] * np.sign(q[lim._q] - lim.q_max)[out > 0]
+            assert np.all(away <= 1e-9 * (1.0 + speed[out > 0]))
             q = q_next.copy()
         assert _outside(robot, lim, q).max() <= 1e-9, f"case {case}: still outside by {_outside(robot, lim, q).max()} rad"
     assert pushed == 50

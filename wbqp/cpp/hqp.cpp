@@ -25,6 +25,7 @@ constexpr double kGradedGain = 1e-6;  // see graded_pays
 // kernels: ranks by the rows first, residuals summed in long double, steps row by row
 constexpr double kGradedSpan = 1e4;
 constexpr double kEpsLong = 1.0842021724855044e-19;  // x86's 80-bit long double
+constexpr double kConstantRow = 1e-9;  // see level_qp: a unit row with less in the free coordinates is constant there
 
 inline bool holds(double gx, double lo, double hi, double tol) {
   return gx >= lo - tol * (1.0 + std::abs(lo)) && gx <= hi + tol * (1.0 + std::abs(hi));
@@ -430,7 +431,12 @@ void HierarchySolver::reserve(Index n, const LevelView& hard, const std::vector<
   grow(target_, R + 1);
   grow(nu_, R + 1);
   cand_.reserve(nc);
-  pinned_.reserve(nc);
+  act_.reserve(nc);
+  excluded_.reserve(nc);
+  mu_.reserve(R + 1);
+  grow(rgrad_, R);
+  grow(ry_, R);
+  grow(wsettle_, R);
   in_w_.reserve(nc);
   unproven_.reserve(nc);
   skipped_.reserve(nc);
@@ -1101,10 +1107,24 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   const bool final_step = level == static_cast<int>(level_eqn_.size());
   careful_qp_ = level >= 0 && !final_step && careful_[level];
   const int owner = final_step ? kNoOwner : level;
+  // An own row that x₀ violates and whose part in the free coordinates is below kConstantRow
+  // (rows are unit vectors in x) depends on the rows the levels above froze: no y moves it but
+  // round-off, so it is no candidate and keeps its violation (phase 1 then finds the hard rows
+  // infeasible). As a candidate its round-off let phase 1 step 9e11 along it, where nothing
+  // prices y (../shared/data/hqp_cases/fuzz_123: a hard inequality contradicting a hard equality
+  // by 1e-3). A row that holds stays a candidate, for the ratio test to keep it where it is.
+  auto constant_violated = [&](Index i) {
+    const Row& row = rows_[i];
+    const double gx = G_.row(i).head(n).dot(x0_.head(n));
+    if (z_identity_ || holds(gx, row.lo, row.hi, s_.feas_tol)) return false;
+    if (row.unit >= 0) return !(Z_.block(row.unit, 0, 1, r).norm() > kConstantRow);
+    tmp2_.head(r).noalias() = Z_.topLeftCorner(n, r).transpose() * G_.row(i).head(n).transpose();
+    return !(tmp2_.head(r).norm() > kConstantRow);
+  };
   // own rows
   own_.clear();
   for (Index i = 0; i < n_rows_; ++i)
-    if (rows_[i].owner == owner && rows_[i].state == 0) own_.push_back(static_cast<int>(i));
+    if (rows_[i].owner == owner && rows_[i].state == 0 && !constant_violated(i)) own_.push_back(static_cast<int>(i));
   const Index m = static_cast<Index>(own_.size());
   const Index nvar = r + m;
   // the objective rows
@@ -1144,7 +1164,10 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     if (m) {
       K_.block(nk, 0, m, r).setZero();
       K_.block(nk, r, m, m).setZero();
-      for (Index j = 0; j < m; ++j) K_(nk + j, r + j) = level >= 0 ? 1.0 : rows_[own_[j]].weight;
+      // phase 1 looks only for a zero of the hard rows' violations, each in its unit row's units:
+      // weighted by the rows' norms (1e-3 beside 2e7) the step's rank test dropped the light ones
+      // and phase 1 stopped short of a point the rows admit (../shared/data/hqp_cases/fuzz_324, 727)
+      for (Index j = 0; j < m; ++j) K_(nk + j, r + j) = 1.0;
       d_.segment(nk, m).setZero();
       nk += m;
     }
@@ -1208,6 +1231,7 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     }
   }
   in_w_.assign(nc, 0);
+  excluded_.assign(nc, 0);
   unproven_.assign(nc, 0);
 
   auto side_ok = [&](Index c, int side) {
@@ -1292,10 +1316,6 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
 
   const int max_iter = s_.max_iter_factor * static_cast<int>(nvar + nc) + 20;
   bool converged = false;
-  // Degenerate steps (length 0: a row active at w but not in W blocks at once) can cycle.
-  // After 2·(nvar + 1) of them in a row the choices follow Bland's rule: the lowest-numbered
-  // row enters among the tied blocking ones and leaves among the wrong-signed ones.
-  int degenerate = 0;
   // the ratio test of the step p_ from w_ over the rows not in W: the first row it reaches
   // (block, its side) and the step fraction alpha ≤ 1; rows in the span of W's rows are skipped.
   // skip_broken: a skipped row ends beyond its bound's tolerance at w + alpha·p (see below)
@@ -1352,17 +1372,161 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
     residual(nk, nvar, w_.head(nvar), res_.head(nk));
     grad_.head(nvar).noalias() = K_.topLeftCorner(nk, nvar).transpose() * res_.head(nk);
   };
-  Index dropped = -1;  // the candidate dropped by the last iteration
-  // A row dropped for its multiplier and taken back at once (a zero step) three times is kept
-  // for the rest of this QP: its multiplier is below what the working set can resolve, and
-  // dropping it again would cycle. (Bland's rule does not end a cycle of a single row.)
-  Index last_drop = -1;
-  int redrops = 0;
-  pinned_.clear();
+  // At a minimiser on W the multipliers decide, ∇ = G_Wᵀν. W's rows of the wrong sign leave and
+  // the active rows outside W join, as Lawson–Hanson's NNLS does on the cone of the rows active at
+  // w (warm-started on W, its multipliers kept sign-correct by interpolation), until the gradient
+  // projected on W's nullspace, r = Q₂Q₂ᵀ∇, leaves every active row: then −r is a descent
+  // direction no active row blocks, or r = 0 and w is optimal. The verdict rests on r and on
+  // the rows' values, both computed in the orthogonal factor, not on multipliers alone, which an
+  // ill-conditioned W (rows dependent but for round-off) makes meaningless (#31: 1e16, and the
+  // level stopped at twice its optimum). Returns 0: optimal; 1: W changed; −1: no verdict
+  // within its bound of passes.
+  auto settle = [&]() -> int {
+    gradient();
+    // The round-off of ∇ per variable: a running error bound of ∇ = Kᵀ(K w − d),
+    // ε·|K|ᵀ(|K||w| + |d| + |r|) (rows of norm 1e9 make it reach 1e2, seen on the degenerate
+    // benchmark), carried to each ν_j through |Q_W|ᵀ and R_jj: a multiplier below it says nothing
+    // about its sign. A bound per multiplier, not one for all: a large weight on one slack must
+    // not hide the multipliers of the rows it does not touch.
+    const auto K = K_.topLeftCorner(nk, nvar);
+    v_.head(nk) = d_.head(nk).cwiseAbs();
+    for (Index j = 0; j < nvar; ++j) {
+      const double wj = std::abs(w_[j]);
+      if (wj != 0.0)
+        for (Index i = 0; i < nk; ++i) v_[i] += std::abs(K(i, j)) * wj;
+    }
+    if (careful_qp_) v_.head(nk) *= kEpsLong / kEps;  // the residual's sum ran in long double
+    v_.head(nk) += res_.head(nk).cwiseAbs();
+    double gnoise = 0.0;
+    for (Index j = 0; j < nvar; ++j) {
+      double t = 0.0;
+      for (Index i = 0; i < nk; ++i) t += std::abs(K(i, j)) * v_[i];
+      tmp_[j] = t;
+      gnoise = std::max(gnoise, t);
+    }
+    const double noise = 10.0 * static_cast<double>(nk + nvar) * 2.2e-16;
+    const double gfloor = 1e-9 * std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
+    const double r_tol = std::max(gfloor, noise * gnoise);
+    // the rows active at w outside W, each on the side it is on
+    gq_w_.head(nc).noalias() = Gq_.topLeftCorner(nc, nvar) * w_.head(nvar);
+    act_.clear();
+    for (Index c = 0; c < nc; ++c) {
+      excluded_[c] = 0;
+      if (in_w_[c]) continue;
+      const Row& row = rows_[cand_[c]];
+      const bool lo_on = std::isfinite(loq_[c]) && gq_w_[c] <= loq_[c] + s_.feas_tol * (1.0 + std::abs(row.lo));
+      const bool hi_on = std::isfinite(hiq_[c]) && gq_w_[c] >= hiq_[c] - s_.feas_tol * (1.0 + std::abs(row.hi));
+      if (!lo_on && !hi_on) continue;
+      int side = lo_on ? -1 : 1;
+      if (loq_[c] == hiq_[c]) side = 0;
+      else if (lo_on && hi_on) side = gq_w_[c] - loq_[c] < hiq_[c] - gq_w_[c] ? -1 : 1;
+      act_.push_back({static_cast<int>(c), side});
+    }
+    bool pruned = false, feasible_mu = false;  // feasible_mu: mu_ holds sign-correct multipliers of W
+    const int passes = 3 * static_cast<int>(nvar + nc) + 10;
+    for (int pass = 0; pass < passes; ++pass) {
+      const Index kw = wqr_.size;
+      nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
+      wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
+      for (Index j = 0; j < kw; ++j) {
+        double t = 0.0;
+        for (Index i = 0; i < nvar; ++i) t += std::abs(wqr_.Q(i, j)) * tmp_[i];
+        tmp2_[j] = std::max(gfloor, noise * t / std::abs(wqr_.R(j, j)));  // the sign threshold of ν_j
+        TRACE("   nu row %d side %d nu %.6e thr %.3e Rjj %.3e\n", cand_[work_[j].row], work_[j].side, nu_[j], tmp2_[j], wqr_.R(j, j));
+      }
+      // A row the warm start put in W and no step of this problem has reached is held by the last
+      // problem's answer, not by this one's: when no multiplier is wrong beyond its round-off, such
+      // a row with a wrong sign below it (rows of norm 1e8 make that bound large) leaves, once. A
+      // cold start would not have had it; kept, a damped level of the degenerate benchmark stopped
+      // 1.5e-5 above its optimum (seed 1 #7, warm-started from #6).
+      Index worst = -1, stale = -1;
+      double worst_val = 0.0, stale_val = 0.0, alpha = kInf;
+      for (Index j = 0; j < kw; ++j) {
+        const int side = work_[j].side;
+        const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
+        if (!(wrong > 0.0)) continue;
+        if (wrong > tmp2_[j]) {
+          if (feasible_mu) {  // Lawson–Hanson: back from the last sign-correct μ, the first to reach 0 leaves
+            const double a = mu_[j] / (mu_[j] + wrong);
+            if (a < alpha) alpha = a, worst = j;
+          } else if (wrong > worst_val) {
+            worst_val = wrong;
+            worst = j;
+          }
+        } else if (!feasible_mu && unproven_[work_[j].row] && wrong > stale_val) {
+          stale_val = wrong;
+          stale = j;
+        }
+      }
+      if (worst < 0 && stale >= 0) {
+        worst = stale;
+        unproven_[work_[worst].row] = 0;
+      }
+      if (worst >= 0) {
+        if (feasible_mu) {
+          for (Index j = 0; j < kw; ++j) {
+            const int side = work_[j].side;
+            if (side == 0) continue;
+            const double mj = side < 0 ? nu_[j] : -nu_[j];
+            mu_[j] = std::max(0.0, mu_[j] + alpha * (mj - mu_[j]));
+          }
+          if (alpha == 0.0) excluded_[work_[worst].row] = 1;  // a row that joined and left at once: not again
+          mu_.erase(mu_.begin() + worst);
+        }
+        TRACE("  drop row %d nu %.3e (threshold %.3e)\n", cand_[work_[worst].row], nu_[worst], tmp2_[worst]);
+        in_w_[work_[worst].row] = 0;
+        bool listed = false;  // still on its bound: −r must not break it either
+        for (const Active& a : act_) listed = listed || a.row == work_[worst].row;
+        if (!listed) act_.push_back(work_[worst]);  // (each candidate once: act_ never outgrows nc)
+        work_.erase(work_.begin() + worst);
+        wqr_.remove(worst);
+        pruned = true;
+        continue;
+      }
+      if (!pruned) return 0;  // sign-correct multipliers at a minimiser on W: optimal
+      mu_.resize(kw);
+      for (Index j = 0; j < kw; ++j) {
+        const int side = work_[j].side;
+        mu_[j] = side == 0 ? 0.0 : std::max(0.0, side < 0 ? nu_[j] : -nu_[j]);
+      }
+      feasible_mu = true;
+      // r = Q₂Q₂ᵀ∇, the gradient on W's nullspace
+      const Index nf = nvar - kw;
+      ry_.head(nf).noalias() = wqr_.Q.block(0, kw, nvar, nf).transpose() * grad_.head(nvar);
+      rgrad_.head(nvar).noalias() = wqr_.Q.block(0, kw, nvar, nf) * ry_.head(nf);
+      const double rmax = nvar ? rgrad_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
+      if (!(rmax > r_tol)) return 0;  // the rows that left had multipliers of round-off: optimal
+      // the active row outside W that −r would break most joins (side 0: an equality, either way)
+      Index best = -1;
+      int best_side = 0;
+      double best_val = 1e-14 * rmax;  // below it, no ratio test sees the row move (ratio_test's 1e-13·|p|)
+      for (const Active& a : act_) {
+        if (in_w_[a.row] || excluded_[a.row]) continue;
+        const double gr = Gq_.row(a.row).head(nvar).dot(rgrad_.head(nvar));
+        const double breaks = a.side < 0 ? gr : (a.side > 0 ? -gr : std::abs(gr));
+        if (breaks > best_val) best_val = breaks, best = a.row, best_side = a.side;
+      }
+      if (best < 0) return 1;
+      TRACE("  join row %d (breaks %.3e, |r| %.3e)\n", cand_[best], best_val, rmax);
+      if (!try_add(best, best_side)) {
+        excluded_[best] = 1;  // in the span of W: r is orthogonal to it but for round-off
+        continue;
+      }
+      mu_.push_back(0.0);
+    }
+    return -1;
+  };
+  // After settle changed W, the EQP step on the new W; if an active row outside W blocks it at
+  // once, the steepest descent on W's nullspace instead, which settle made sure no active row
+  // blocks. Either way the objective falls strictly, so no working set recurs at a minimiser:
+  // the iterations end (docs/hqp.md, "Termination"), and max_iter only guards against round-off.
+  bool changed = false;
+  int stalls = 0;
+  wsettle_.head(nvar).setConstant(kInf);
   for (int it = 0; it < max_iter; ++it) {
     ++out.iterations;
-    const Index just_dropped = dropped;
-    dropped = -1;
+    const bool after_change = changed;
+    changed = false;
     eqp_step(nvar, nk);
     const double wn = w_.head(nvar).cwiseAbs().maxCoeff();
     const double pn0 = nvar ? p_.head(nvar).cwiseAbs().maxCoeff() : 0.0;
@@ -1405,11 +1569,11 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
         }
       }
       bool descent = false;  // p_ is a steepest-descent step, not the minimiser on W
-      if (block >= 0 && block == just_dropped && alpha * pn <= 1e-15 * (1.0 + wn)) {
-        // The objective is only semi-definite: the minimum-norm minimiser on W may move back
-        // across the row just dropped for its multiplier, and cycle. The steepest descent on W's
-        // nullspace, p = −t Q₂Q₂ᵀ∇, leaves that row (its multiplier had the wrong sign) and
-        // lowers the objective; t is its exact step, ∇ᵀp = −t‖Q₂ᵀ∇‖², pᵀKᵀKp = t²‖K Q₂Q₂ᵀ∇‖².
+      if (block >= 0 && after_change && alpha * pn <= 1e-15 * (1.0 + wn)) {
+        // The objective is only semi-definite: the minimum-norm minimiser on the W settle left
+        // may move back across a row that left it, or into another active row, at once. The
+        // steepest descent on W's nullspace, p = −t Q₂Q₂ᵀ∇ = −t r, breaks no active row (settle)
+        // and lowers the objective; t is its exact step, ∇ᵀp = −t‖Q₂ᵀ∇‖², pᵀKᵀKp = t²‖K r‖².
         const Index kw = wqr_.size, nf = nvar - kw;
         gradient();
         tmp2_.head(nf).noalias() = wqr_.Q.block(0, kw, nvar, nf).transpose() * grad_.head(nvar);
@@ -1421,17 +1585,12 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
           p_.head(nvar) *= slope / curv;
           pn = p_.head(nvar).cwiseAbs().maxCoeff();
           descent = true;
-          TRACE("  steepest descent off row %d: |p| %.3e\n", cand_[just_dropped], pn);
+          TRACE("  steepest descent: |p| %.3e\n", pn);
           ratio_test(pn, alpha, block, block_side);
         }
       }
-      degenerate = (block >= 0 && alpha * pn <= 1e-15 * (1.0 + wn)) ? degenerate + 1 : 0;
-      TRACE("  block %ld (row %d side %d) alpha %.3e degenerate %d\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha, degenerate);
+      TRACE("  block %ld (row %d side %d) alpha %.3e\n", (long)block, block >= 0 ? cand_[block] : -1, block_side, alpha);
       if (block >= 0) {
-        if (block == last_drop && alpha * pn <= 1e-12 * (1.0 + wn) && ++redrops >= 3) {
-          pinned_.push_back(static_cast<int>(block));
-          TRACE("  row %d kept from now on\n", cand_[block]);
-        }
         w_.head(nvar) += alpha * p_.head(nvar);
         if (try_add(block, block_side)) unproven_[block] = 0;  // it blocked this problem's step: proven
         continue;
@@ -1439,81 +1598,25 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
       w_.head(nvar) += p_.head(nvar);
       if (descent) continue;  // a lower point, not yet the minimiser on W
     }
-    // a minimiser on W: the multipliers, ∇ = G_Wᵀ ν
-    const Index nw = static_cast<Index>(work_.size());
-    if (nw == 0) {
+    // a minimiser on W
+    if (work_.empty()) {
       converged = true;
       break;
     }
-    gradient();
-    const Index kw = wqr_.size;
-    nu_.head(kw).noalias() = wqr_.Q.topLeftCorner(nvar, kw).transpose() * grad_.head(nvar);
-    wqr_.R.topLeftCorner(kw, kw).triangularView<Eigen::Upper>().solveInPlace(nu_.head(kw));
-    // A multiplier below the round-off of its own computation says nothing about its sign. The
-    // round-off, per multiplier: a running error bound of ∇ = Kᵀ(K w − d), ε·|K|ᵀ(|K||w| + |d| + |r|)
-    // (rows of norm 1e9 make it reach 1e2, seen on the degenerate benchmark), carried to ν_j through
-    // |Q_W|ᵀ and R_jj. A bound per multiplier, not one for all: a large weight on one slack must not
-    // hide the multipliers of the rows it does not touch.
-    const auto K = K_.topLeftCorner(nk, nvar);
-    v_.head(nk) = d_.head(nk).cwiseAbs();
-    for (Index j = 0; j < nvar; ++j) {
-      const double wj = std::abs(w_[j]);
-      if (wj != 0.0)
-        for (Index i = 0; i < nk; ++i) v_[i] += std::abs(K(i, j)) * wj;
-    }
-    if (careful_qp_) v_.head(nk) *= kEpsLong / kEps;  // the residual's sum ran in long double
-    v_.head(nk) += res_.head(nk).cwiseAbs();
-    for (Index j = 0; j < nvar; ++j) {
-      double t = 0.0;
-      for (Index i = 0; i < nk; ++i) t += std::abs(K(i, j)) * v_[i];
-      tmp_[j] = t;
-    }
-    const double noise = 10.0 * static_cast<double>(nk + nvar) * 2.2e-16;
-    const double gfloor = 1e-9 * std::max(grad_.head(nvar).cwiseAbs().maxCoeff(), 1e-300);
-    for (Index j = 0; j < kw; ++j) {
-      double t = 0.0;
-      for (Index i = 0; i < nvar; ++i) t += std::abs(wqr_.Q(i, j)) * tmp_[i];
-      tmp2_[j] = std::max(gfloor, noise * t / std::abs(wqr_.R(j, j)));  // the sign threshold of ν_j
-    }
-    // A row the warm start put in W and no step of this problem has reached is held by the last
-    // problem's answer, not by this one's: when no multiplier is wrong beyond its round-off, such
-    // a row with a wrong sign below it (rows of norm 1e8 make that bound large) leaves, once. A
-    // cold start would not have had it; kept, a damped level of the degenerate benchmark stopped
-    // 1.5e-5 above its optimum (seed 1 #7, warm-started from #6).
-    Index worst = -1, stale = -1;
-    double worst_val = 0.0, stale_val = 0.0;
-    const bool bland = degenerate > 2 * (nvar + 1);
-    for (Index j = 0; j < kw; ++j) {
-      const int side = work_[j].side;
-      const double wrong = side < 0 ? -nu_[j] : (side > 0 ? nu_[j] : 0.0);
-      if (!(wrong > 0.0)) continue;
-      if (std::find(pinned_.begin(), pinned_.end(), work_[j].row) != pinned_.end()) continue;
-      if (wrong > tmp2_[j]) {
-        if (bland ? (worst < 0 || work_[j].row < work_[worst].row) : wrong > worst_val) {
-          worst_val = wrong;
-          worst = j;
-        }
-      } else if (unproven_[work_[j].row] && wrong > stale_val) {
-        stale_val = wrong;
-        stale = j;
-      }
-    }
-    if (worst < 0 && stale >= 0) {
-      worst = stale;
-      worst_val = stale_val;
-      unproven_[work_[worst].row] = 0;
-    }
-    if (worst < 0) {
+    // Three minimisers in a row at the same w (no step round-off can tell from none between
+    // them): the multipliers settle acts on are noise (W's factor ill-conditioned: steps of 1e18
+    // on held-out seed 11 #36 of the degenerate benchmark, which cycled to the cap), and w is
+    // optimal as far as this arithmetic can tell
+    const double moved = (w_.head(nvar) - wsettle_.head(nvar)).cwiseAbs().maxCoeff();
+    stalls = moved <= 1e-15 * (1.0 + w_.head(nvar).cwiseAbs().maxCoeff()) ? stalls + 1 : 0;
+    wsettle_.head(nvar) = w_.head(nvar);
+    const int verdict = stalls >= 3 ? 0 : settle();
+    if (verdict == 0) {
       converged = true;
       break;
     }
-    TRACE("  drop row %d nu %.3e (threshold %.3e)\n", cand_[work_[worst].row], worst_val, tmp2_[worst]);
-    in_w_[work_[worst].row] = 0;
-    dropped = work_[worst].row;
-    if (dropped != last_drop) redrops = 0;
-    last_drop = dropped;
-    work_.erase(work_.begin() + worst);
-    wqr_.remove(worst);
+    if (verdict < 0) break;
+    changed = true;
   }
   if (!converged) return false;
   // keep the working set for the next solve (global rows) and for the level below

@@ -288,7 +288,11 @@ class HierarchySolver {
   std::vector<int> unproven_;  // per candidate: 1 while a row the warm start put in W has not blocked a step
   std::vector<Active> work_;   // the working set (candidate indices)
   std::vector<int> skipped_;   // rows left out of one ratio test (in the span of W)
-  std::vector<int> pinned_;    // rows no longer dropped in this QP (see level_qp)
+  std::vector<Active> act_;    // settle: the rows active at w outside W (candidate, side)
+  std::vector<char> excluded_; // settle: per candidate, a row that may not join again this pass
+  std::vector<double> mu_;     // settle: W's last sign-correct multipliers (Lawson–Hanson)
+  VectorXd rgrad_, ry_;        // settle: r = Q₂Q₂ᵀ∇ and Q₂ᵀ∇
+  VectorXd wsettle_;           // w at the last minimiser (level_qp: minimisers with no step between them)
   static constexpr int kSkip = 9;
   WorkingSetQR wqr_;           // of G_Wᵀ, updated
   VectorXd res_, v_, tmp_, tmp2_;
