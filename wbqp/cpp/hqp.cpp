@@ -1376,11 +1376,13 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   // the active rows outside W join, as Lawson–Hanson's NNLS does on the cone of the rows active at
   // w (warm-started on W, its multipliers kept sign-correct by interpolation), until the gradient
   // projected on W's nullspace, r = Q₂Q₂ᵀ∇, leaves every active row: then −r is a descent
-  // direction no active row blocks, or r = 0 and w is optimal. The verdict rests on r and on
-  // the rows' values, both computed in the orthogonal factor, not on multipliers alone, which an
-  // ill-conditioned W (rows dependent but for round-off) makes meaningless (#31: 1e16, and the
-  // level stopped at twice its optimum). Returns 0: optimal; 1: W changed; −1: no verdict
-  // within its bound of passes.
+  // direction no active row blocks, or r = 0 and w is optimal. Once a row has left, the verdict
+  // rests on r and on the rows' values, both computed in the orthogonal factor: dropping one row
+  // at a time by multipliers that an ill-conditioned W (rows dependent but for round-off) makes
+  // 1e16 stopped the posture level at twice its optimum (#31). A W whose multipliers all have
+  // their sign is still taken as optimal at once, and an ill-conditioned W can fool that test
+  // (#31's open cases: tests/test_hqp_sequences.py, OPEN). Returns 0: optimal; 1: W changed;
+  // −1: no verdict within its bound of passes.
   auto settle = [&]() -> int {
     gradient();
     // The round-off of ∇ per variable: a running error bound of ∇ = Kᵀ(K w − d),
