@@ -175,9 +175,11 @@ class Case:
 
     ``loop``: ``"controller"``, IKController.step recorded by IKController.record; ``"solver"``, the
     loop written out (robot.update, Stack.assemble once, one persistent ``hqp.Solver("default")``,
-    pin.integrate), recorded by :class:`wbqp.hqp.record.Recorder`, for a stack with a term whose
-    ``compute`` keeps state: IKController.record computes the terms a second time on a recorded
-    tick, which moves the steering command twice (the recorded rows are then not those solved).
+    pin.integrate), recorded by :class:`wbqp.hqp.record.Recorder`. The wheeled window was captured
+    so when IKController.record computed the terms a second time on a recorded tick, which moved
+    the steering command twice; it now records the rows the tick solved
+    (``tests/test_hqp_record.py::test_recording_leaves_a_run_with_a_stateful_term_unchanged``), and
+    the loop stays so that the committed window is reproduced bitwise.
     """
 
     name: str

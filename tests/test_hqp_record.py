@@ -111,3 +111,36 @@ def test_the_shared_hqp_cases_read_with_the_same_loader():
     for path in cases:
         (tick,) = record.load(path).ticks
         assert tick.levels and tick.x is None, path
+
+
+@pytest.mark.parametrize("backend", ["default", "nullspace"])
+def test_recording_leaves_a_run_with_a_stateful_term_unchanged(robot, tmp_path, backend):
+    """The wheeled stack crabbing from standstill: Steering's rate-limited command is a state of the
+    tick. A recorded run gives bitwise the q̇ of an unrecorded one on every tick (the recorder reads
+    the hierarchy the tick solved back, compiled or not, instead of assembling it a second time,
+    which moved the command twice per tick and drifted from tick 65), and each recorded tick's
+    rows, solved again, give its recorded q̇ within a few ulps."""
+    def run(path):
+        stack = wbqp.load_stack("centauro_wheeled", robot)
+        start = robot.frame_placement("pelvis", robot.home())
+        ctrl, q, xs = wbqp.IKController(robot, stack, backend=backend), robot.home(), []
+        scope = ctrl.record(path) if path else None
+        for k in range(120):
+            target = start.copy()
+            target.translation = start.translation + np.array([0.0, 0.3 * k * ctrl.dt, 0.0])
+            stack.task("pelvis").set_target(target, np.array([0.0, 0.3, 0.0, 0.0, 0.0, 0.0]))
+            x, q = ctrl.step(q)
+            xs.append(x.copy())
+        if scope:
+            ctrl.stop_recording()
+        return np.array(xs)
+
+    path = tmp_path / "wheeled.npz"
+    recorded, plain = run(path), run(None)
+    assert np.array_equal(recorded, plain)
+    assert np.abs(plain).max() > 0.1  # the run moves (rad/s, m/s)
+    rec = record.load(path)
+    assert len(rec.ticks) == 120
+    for tick in rec.ticks[::20]:
+        x = hqp.Solver(backend).solve(tick.levels, tick.hard).x
+        np.testing.assert_allclose(x, tick.x, rtol=1e-9, atol=1e-9 * (1.0 + np.abs(tick.x).max()))

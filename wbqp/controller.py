@@ -177,6 +177,7 @@ class IKController:
         self.t = t_next
         t1 = time.perf_counter()
         levels, hard, numbers = self.stack.assemble(self.dt, self.t)
+        self._solved = (levels, hard)  # for a recording (views on the stack's buffers until the next tick)
         t2 = time.perf_counter()
         x, status, info = self._solve(levels, hard, numbers)
         t3 = time.perf_counter()
@@ -225,22 +226,33 @@ class IKController:
         return None if rec is None else rec.close()
 
     def _recording_step(self, q: np.ndarray, t: float | None = None, out=None):
-        """:meth:`step` with the hierarchy and the result of the tick kept (when the recorder wants it)."""
+        """:meth:`step` with the hierarchy and the result of the tick kept (when the recorder wants it).
+
+        The hierarchy is the one the tick solved, read back after it (:meth:`_solved_hierarchy`):
+        assembling it a second time would advance the terms that keep a state (Steering's
+        rate-limited command) twice per recorded tick."""
         rec = self._recorder
         if not rec.wants():
             return IKController.step(self, q, t, out)
         t_next = self._next_time(t)
-        self.robot.update(q)  # validates q; the same kinematics the compiled tick computes
-        levels, hard, numbers = self.stack.assemble(self.dt, t_next)
-        hierarchy = hierarchy_arrays(levels, hard)  # copies: the stack refills its buffers
-        q_at = np.array(self.robot.q)
+        q_at = np.array(self.robot._check_q(q))  # a copy before the tick (out may alias q)
         result = IKController.step(self, q, t_next, out)
+        levels, hard = self._solved_hierarchy()
+        hierarchy = hierarchy_arrays(levels, hard)  # copies: the buffers are refilled next tick
+        numbers = list(self._last[0])
         report = self.report(residuals=False)
         rec.add(rec.seen - 1, hierarchy, numbers, result[0], [report.level_costs.get(k, np.nan) for k in numbers],
                 [report.status.get(k, "?") for k in numbers], t_next, q_at)
         if rec.full:
             self.stop_recording()
         return result
+
+    def _solved_hierarchy(self) -> tuple[list[Level], Level | None]:
+        """The levels and hard rows the last tick solved: the compiled tick's own copies, or the stack's."""
+        if self._tick is None:
+            return self._solved
+        hard, levels = self._tick.core.hierarchy()
+        return [Level(**d) for d in levels], None if hard is None else Level(**hard, name="hard")
 
     def _compiled(self, tick, q, t: float, t0: float, out):
         """The tick in compiled code (wbqp.native.Tick); the failures as in the Python path."""

@@ -55,6 +55,11 @@ class Core {
   HierarchySolver& solver() { return solver_; }
   Index terms() const { return static_cast<Index>(entries_.size()); }
   Term* term(Index i) const { return entries_[static_cast<size_t>(i)].term; }
+  /// The hierarchy the last step solved (views on this core's buffers, valid until the next step):
+  /// the hard rows, and one level per entry of level_numbers() (first ones of levels()).
+  const LevelView& hard_rows() const { return hard_view_; }
+  const std::vector<LevelView>& levels() const { return views_; }
+  Index nv() const { return kin_.nv(); }
 
  private:
   struct Entry {

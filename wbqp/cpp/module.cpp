@@ -184,6 +184,47 @@ int core_step(wbqp::Core& core, const wbqp::Kinematics& kin, nb::handle q, doubl
   }
 }
 
+// A (rows × cols) row-major block copied into a new numpy array.
+nb::ndarray<nb::numpy, double> copy_rows(const double* data, wbqp::Index rows, wbqp::Index cols) {
+  const size_t size = static_cast<size_t>(rows * cols);
+  double* out = new double[size > 0 ? size : 1];
+  if (size) std::copy(data, data + size, out);
+  nb::capsule owner(out, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return nb::ndarray<nb::numpy, double>(out, {static_cast<size_t>(rows), static_cast<size_t>(cols)}, owner);
+}
+
+// n entries copied into a new 1-D numpy array.
+OutArray copy_vec(const double* data, wbqp::Index n) {
+  double* out = new double[n > 0 ? static_cast<size_t>(n) : 1];
+  if (n) std::copy(data, data + n, out);
+  nb::capsule owner(out, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return OutArray(out, {static_cast<size_t>(n)}, owner);
+}
+
+// One level (or the hard rows) of the last step as a dict of copies (IKController.record): A, b, C,
+// lower, upper (absent when the level has none), weights (equality rows first) and its damping.
+nb::dict level_dict(const wbqp::LevelView& v, wbqp::Index n, bool hard) {
+  nb::dict d;
+  if (v.m_eq) {
+    d["A"] = copy_rows(v.A, v.m_eq, n);
+    d["b"] = copy_vec(v.b, v.m_eq);
+  }
+  if (v.m_in) {
+    d["C"] = copy_rows(v.C, v.m_in, n);
+    d["lower"] = copy_vec(v.lower, v.m_in);
+    d["upper"] = copy_vec(v.upper, v.m_in);
+  }
+  if (!hard) {
+    if (v.weights) d["weights"] = copy_vec(v.weights, v.m_eq + v.m_in);
+    d["damping"] = v.damping;
+    d["step_limit"] = v.step_limit;
+    d["singular_threshold"] = v.singular_threshold;
+    d["singular_damping"] = v.singular_damping;
+    d["singular_step"] = v.singular_step;
+  }
+  return d;
+}
+
 nb::dict core_info(const wbqp::Core& core) {
   const wbqp::Result& r = core.result();
   nb::dict info;
@@ -419,7 +460,14 @@ void bind_tick(nb::module_& m) {
       .def("info", &core_info)
       .def_prop_ro("bad_term", &Core::bad_term)
       .def_prop_ro("level_numbers", [](const Core& c) { return c.level_numbers(); })
-      .def("x", [](const Core& c) { return to_numpy(c.result().x); });
+      .def("x", [](const Core& c) { return to_numpy(c.result().x); })
+      .def("hierarchy", [](const Core& c) {  // (hard rows or None, [one dict per level_numbers entry])
+        const LevelView& h = c.hard_rows();
+        nb::object hard = h.m_eq + h.m_in ? nb::object(level_dict(h, c.nv(), true)) : nb::none();
+        nb::list levels;
+        for (size_t k = 0; k < c.level_numbers().size(); ++k) levels.append(level_dict(c.levels()[k], c.nv(), false));
+        return nb::make_tuple(hard, levels);
+      }, "The hierarchy the last step solved, copied (IKController.record).");
   m.def("core_step", &core_step, nb::arg("core"), nb::arg("kin"), nb::arg("q"), nb::arg("t"), nb::arg("dt"),
         nb::arg("x"), nb::arg("q_next"), "One compiled tick: returns its code (−1: an array is not float64 contiguous).");
 }
