@@ -1113,10 +1113,10 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   // infeasible). As a candidate its round-off let phase 1 step 9e11 along it, where nothing
   // prices y (../shared/data/hqp_cases/fuzz_123: a hard inequality contradicting a hard equality
   // by 1e-3). A row that holds stays a candidate, for the ratio test to keep it where it is.
+  gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n) * x0_.head(n);  // every row's value at x₀
   auto constant_violated = [&](Index i) {
     const Row& row = rows_[i];
-    const double gx = G_.row(i).head(n).dot(x0_.head(n));
-    if (z_identity_ || holds(gx, row.lo, row.hi, s_.feas_tol)) return false;
+    if (z_identity_ || holds(gx_[i], row.lo, row.hi, s_.feas_tol)) return false;
     if (row.unit >= 0) return !(Z_.block(row.unit, 0, 1, r).norm() > kConstantRow);
     tmp2_.head(r).noalias() = Z_.topLeftCorner(n, r).transpose() * G_.row(i).head(n).transpose();
     return !(tmp2_.head(r).norm() > kConstantRow);
@@ -1189,7 +1189,6 @@ bool HierarchySolver::level_qp(int level, Index me, double lam, Index k_rank, bo
   Index nc = 0;
   cand_.clear();
   lookup_.assign(n_rows_, -1);
-  gx_.head(n_rows_).noalias() = G_.topLeftCorner(n_rows_, n) * x0_.head(n);
   auto add_candidate = [&](Index i) {
     const Row& row = rows_[i];
     if (row.unit >= 0) {  // a bound on one variable: its row of Z

@@ -30,12 +30,15 @@ namespace {
 
 using OutArray = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
 
-OutArray to_numpy(const wbqp::VectorXd& v) {
-  double* data = new double[static_cast<size_t>(v.size())];
-  std::copy(v.data(), v.data() + v.size(), data);
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
-  return OutArray(data, {static_cast<size_t>(v.size())}, owner);
+// n entries copied into a new 1-D numpy array.
+OutArray copy_vec(const double* data, wbqp::Index n) {
+  double* out = new double[n > 0 ? static_cast<size_t>(n) : 1];
+  if (n) std::copy(data, data + n, out);
+  nb::capsule owner(out, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return OutArray(out, {static_cast<size_t>(n)}, owner);
 }
+
+OutArray to_numpy(const wbqp::VectorXd& v) { return copy_vec(v.data(), v.size()); }
 
 // Arrays are read through the buffer protocol (about 0.1 µs each, against about 1 µs for an
 // nb::ndarray import); the views stay held until the solve returns.
@@ -191,14 +194,6 @@ nb::ndarray<nb::numpy, double> copy_rows(const double* data, wbqp::Index rows, w
   if (size) std::copy(data, data + size, out);
   nb::capsule owner(out, [](void* p) noexcept { delete[] static_cast<double*>(p); });
   return nb::ndarray<nb::numpy, double>(out, {static_cast<size_t>(rows), static_cast<size_t>(cols)}, owner);
-}
-
-// n entries copied into a new 1-D numpy array.
-OutArray copy_vec(const double* data, wbqp::Index n) {
-  double* out = new double[n > 0 ? static_cast<size_t>(n) : 1];
-  if (n) std::copy(data, data + n, out);
-  nb::capsule owner(out, [](void* p) noexcept { delete[] static_cast<double*>(p); });
-  return OutArray(out, {static_cast<size_t>(n)}, owner);
 }
 
 // One level (or the hard rows) of the last step as a dict of copies (IKController.record): A, b, C,
